@@ -13,7 +13,8 @@ workers. Only the module's files are mutated and only its own tests (plus the do
 the mutated files) are run, so one module finishes in minutes. Results are cached in the
 scratch copy; ``--fresh`` starts again.
 
-Mutants listed in ``tools/mutation_equivalent.toml`` (matched by function and mutated line,
+Mutants listed in ``tools/mutation_equivalent/*.toml`` (one file per module plus
+``_common.toml`` for rules that apply everywhere; matched by function and mutated line,
 so renumbering does not lose them) are equivalent: they are excluded from the score and
 printed with their reason. The score is killed / (total - equivalent); timeouts count as
 killed. This is a report, not a pass/fail test: the exit code is 0 unless mutmut itself
@@ -37,7 +38,7 @@ from pathlib import Path
 import tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
-EQUIVALENT_FILE = ROOT / "tools" / "mutation_equivalent.toml"
+EQUIVALENT_DIR = ROOT / "tools" / "mutation_equivalent"
 
 # module -> (files to mutate, relative to src/twostage; test files, relative to the root).
 # Core first, then the chapters' method modules (figures, studies, widgets excluded: they
@@ -165,12 +166,15 @@ def prepare(module: str, workdir: Path, fresh: bool) -> Path:
 
 def load_equivalents() -> tuple[list[dict[str, str]], str | None]:
     """The listed equivalent mutants and the reason given for message-only mutants."""
-    if not EQUIVALENT_FILE.exists():
-        return [], None
-    data = tomllib.loads(EQUIVALENT_FILE.read_text(encoding="utf-8"))
-    MESSAGE_REASON[0] = data.get("message_only", {}).get("reason")
-    PATTERNS[:] = data.get("pattern", [])
-    return data.get("mutant", []), MESSAGE_REASON[0]
+    mutants: list[dict[str, str]] = []
+    PATTERNS.clear()
+    for path in sorted(EQUIVALENT_DIR.glob("*.toml")):
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        if "message_only" in data:
+            MESSAGE_REASON[0] = data["message_only"].get("reason")
+        PATTERNS.extend(data.get("pattern", []))
+        mutants.extend(data.get("mutant", []))
+    return mutants, MESSAGE_REASON[0]
 
 
 def _changed_lines(diff: str) -> tuple[list[str], list[str]]:
