@@ -172,7 +172,47 @@ def test_minimum_time_bad_input(kwargs, match):
     (lambda: model.servo_plant(tau=-1.0), "tau must be positive"),
     (lambda: model.optimal_move(0.0), "X must be positive"),
     (lambda: servo.ideal_response(math.inf), "must be finite"),
+    (lambda: model.settling_time_bound(0.0), "X must be positive"),
+    (lambda: model.settling_time_bound(1.0, band=1.0), "band must be below 1"),
+    (lambda: model.settling_time_bound(1.0, band=0.0), "band must be positive"),
+    (lambda: model.settling_time_bound(1.0, tau=0.0), "tau must be positive"),
+    (lambda: optimal.minimum_settling_time(-1.0), "X must be positive"),
+    (lambda: optimal.minimum_settling_time(1.0, band=2.0), "band must be below 1"),
+    (lambda: optimal.minimum_settling_time(1.0, N=1), "N must be >= 2"),
+    (lambda: servo.studies.step_response(servo.linear_controller(), 1.0, h=0.05,
+                                         load=math.inf), "load must be finite"),
+    (lambda: servo.studies.speedup_table(servo.studies.results_table([1.0]), target=0),
+     "target must be positive"),
 ])
 def test_model_bad_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+@pytest.mark.parametrize("X", [0.5, 1.0, 2.0, 5.0, 10.0])
+def test_settling_time_bound_is_the_casadi_minimum_to_the_safe_set(X):
+    """The analytic bound equals the CasADi minimum time to the band's safe set.
+
+    Both branches: X <= 5 ends on the braking curve, X = 10 on the edge x = -w with
+    u = +1 throughout. The NLP misses the switch by part of an interval, an
+    O((T/N)^2) excess (as for minimum_time); at N = 200 it is below 1e-4. RK4 lets
+    the NLP undercut by ~1e-7 on the branch without a switch.
+    """
+    bound = model.settling_time_bound(X)
+    r = optimal.minimum_settling_time(X, N=200)
+    assert r.success
+    assert -1e-6 < r.T - bound < 1e-4
+    assert bound < model.minimum_time_analytic(-X)
+
+
+def test_settling_time_bound_derivation():
+    """At the bound the state sits at the corner (-w, y_c) of the safe set (X = 5, 2 %)."""
+    X, w = 5.0, 0.1
+    T = model.settling_time_bound(X)
+    move = model.optimal_move(X + w)                            # the move to (w, 0)
+    # braking from the corner stops exactly at the band's far edge, +w
+    t_brake = move.T - T
+    y_c = math.expm1(t_brake)                                   # y(t) = -1 + (1 + y_c) e^-t
+    assert y_c - math.log1p(y_c) == pytest.approx(2 * w, rel=1e-12)
+    assert model.settling_time_bound(X, band=0.05) < T          # a wider band: sooner
+    assert model.settling_time_bound(2 * X, tau=2.0) == pytest.approx(2 * T, rel=1e-12)

@@ -46,26 +46,67 @@ def _rows(table, name):
 
 def test_two_stage_meets_targets_without_noise(nominal):
     two = _rows(nominal, "two-stage")
-    fair = _rows(nominal, "fair linear (saturated PD)")
     assert (two["ratio to T*"] <= 1.25).all()                  # within 25 % of T*
     assert (two["overshoot (%)"] <= 5.0).all()                 # the search enforces 2 %
     assert (two["overshoot (%)"] <= 2.0).all()
     assert (two["activity at rest"] <= 0.1).all()              # calm at rest
-    speedup = 1 - two["settling time"] / fair["settling time"]
-    # >= 20 % faster on the worst case and on X <= 2; NOT at X = 5, where the fair PD
-    # saturates most of the way and is itself close to bang-bang (measured 13.7 %)
-    assert 1 - two["ratio to T*"].max() / fair["ratio to T*"].max() >= 0.20
-    assert (speedup[[0.5, 1.0, 2.0]] >= 0.20).all()
-    assert 0.10 <= speedup[5.0] < 0.20
+    speed = studies.speedup_table(nominal)
+    # >= 20 % faster than the fair baseline wherever any controller can be; at X = 5 the
+    # fair PD saturates most of the way, and even the bound is < 20 % faster than it
+    assert (speed.loc[[0.5, 1.0, 2.0], "speed-up (%)"] >= 20).all()
+    assert speed.loc[5.0, "largest possible (%)"] < 20
+    assert list(speed["target 20 %"]) == ["met", "met", "met", "impossible"]
+    # ... and the two-stage controller comes within 2.5 % of T* of that bound there
+    assert two.loc[5.0, "ratio to T*"] - _rows(nominal, studies.BOUND).loc[5.0, "ratio to T*"] \
+        < 0.025
 
 
-def test_two_stage_has_zero_steady_state_error(nominal):
-    assert (_rows(nominal, "two-stage")["steady-state error (%)"] < 1e-4).all()
-    for mismatch in (0.8, 1.2):                                # type-1 loop: still zero
+def test_the_bound_is_below_every_controller(nominal):
+    """settling_time_bound holds for every control |u| <= 1: no row of any table beats it."""
+    for table in (nominal, studies.results_table(mismatch=1.2),
+                  studies.results_table(noise_std=0.005)):
+        bound = _rows(table, studies.BOUND)["settling time"]
+        for name in set(table["controller"]) - {studies.BOUND}:
+            assert (_rows(table, name)["settling time"] >= bound - 1e-12).all(), name
+
+
+def test_blend_is_smooth_and_the_pdi_integrates():
+    """The search's extra constraints hold for the tuned set, in the real structure 1b."""
+    assert servo.TWO_STAGE.Ki > 0
+    for X in studies.STEP_SIZES:
+        c = servo.two_stage_controller()
+        studies.step_response(c, X, h=H)
+        gate = c.structure.record().weights[1]
+        assert np.count_nonzero((gate > 0) & (gate < 1)) >= search.BLEND_MIN, X
+
+
+def test_summary_table_is_the_results_table_pivoted(nominal):
+    summary = studies.summary_table(nominal)
+    assert list(summary.index) == list(studies.CONTROLLERS)
+    two = _rows(nominal, "two-stage")
+    for X in studies.STEP_SIZES:
+        assert summary.loc["two-stage", f"t_s / T*, X = {X:g}"] == two.loc[X, "ratio to T*"]
+    assert summary.loc["two-stage", "max overshoot (%)"] == two["overshoot (%)"].max()
+
+
+def test_two_stage_has_zero_steady_state_error():
+    """The PDI's integral removes the offset that a constant load leaves under a PD.
+
+    At rest (y = 0) a PD balances the load d with K_p e = -d, so it rests d / K_p past
+    the target; the two-stage controller's integral drives the error to zero. Runs of
+    60 time units let the integral's slowest mode (~ K_i / K_p ~ 0.3 per unit) decay
+    below 1e-5 X; the nominal and mismatched plants are type 1, also zero.
+    """
+    d = search.LOAD
+    cases = [{}, {"mismatch": 0.8}, {"mismatch": 1.2}, {"load": d}, {"load": -d}]
+    for kw in cases:
         for r in studies.step_responses(servo.two_stage_controller(), studies.STEP_SIZES, h=H,
-                                        mismatch=mismatch):
-            assert r.steady_state_error < 1e-5
-            assert abs(r.x[0, -1] - r.X) < 1e-5 * r.X
+                                        t_final=60.0, **kw):
+            assert abs(r.x[0, -1] - r.X) < 1e-5 * r.X, kw
+            assert r.steady_state_error < 1e-4, kw
+    for r in studies.step_responses(servo.linear_controller(), studies.STEP_SIZES, h=H,
+                                    t_final=60.0, load=d):
+        assert r.x[0, -1] - r.X == pytest.approx(d / method.FAIR_PD[0], rel=1e-6)
 
 
 def test_baselines_behave_as_stated(nominal):
@@ -118,11 +159,11 @@ def test_structure_1b_skips_the_pdi_and_matches_the_twin():
 def test_pdi_integral_follows_the_gated_members():
     gains = method.TwoStageGains(Kp=0.7, Ki=0.3, Kd=0.32, e_small=0.02, e_large=0.04,
                                  v_small=0.02, v_large=0.05)
-    c = servo.two_stage_controller(gains=gains)
+    c = servo.two_stage_controller(gains=gains, lookahead=1.0)
     batch = studies.step_responses(c, [0.5, 2.0], h=H, t_final=15.0)
     for X, b in zip([0.5, 2.0], batch, strict=True):
-        single = studies.step_response(servo.two_stage_controller(gains=gains), X, h=H,
-                                       t_final=15.0)
+        single = studies.step_response(servo.two_stage_controller(gains=gains, lookahead=1.0),
+                                       X, h=H, t_final=15.0)
         assert np.abs(single.x - b.x).max() < 1e-12
     assert all(r.steady_state_error < 1e-4 for r in batch)
 

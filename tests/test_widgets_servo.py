@@ -19,7 +19,8 @@ def _quiet(make):
 def test_supervisor_exercise_reproduces_the_tuned_controller():
     w = _quiet(SupervisorExercise)
     two, fair = w.result["two-stage"], w.result["fair linear"]
-    ref = servo.step_response(servo.two_stage_controller(), 0.5, h=0.05)
+    ref = servo.step_response(servo.two_stage_controller(), 0.5, h=0.05,
+                              t_final=servo.studies.default_t_final(servo.STEP_SIZES))
     assert two.settling_time == ref.settling_time and two.overshoot == ref.overshoot
     assert two.settling_time < 0.6 * fair.settling_time
     assert "two-stage" in w.summary.value
@@ -32,8 +33,20 @@ def test_supervisor_exercise_noise_and_thresholds():
         assert w.result["two-stage"].activity > 0.1          # noise: the PDI moves at rest
         w.e_small.value = 0.005                               # below the noise: TO wakes up
         assert w.result["two-stage"].activity > 1.0
-        w.e_small.value = 0.1                                 # now above e_large = 0.04
+        w.e_small.value = 0.1                                 # not below e_large = 0.1
     assert w.result is None and "must be below" in w.summary.value
+
+
+def test_supervisor_exercise_load_needs_the_integral():
+    """Under the constant load a PD rests d / K_p off target; the PDI's integral does not."""
+    w = _quiet(SupervisorExercise)
+    with contextlib.redirect_stdout(io.StringIO()):
+        w.load.value = True
+        assert w.result["two-stage"].steady_state_error < 0.01
+        assert w.result["fair linear"].steady_state_error == pytest.approx(
+            servo.search.LOAD / servo.FAIR_PD[0] / w.X.value, rel=1e-3)
+        w.Ki.value = 0.0
+        assert w.result["two-stage"].steady_state_error > 0.02
 
 
 def test_sampling_exercise():

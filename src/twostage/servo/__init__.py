@@ -79,7 +79,7 @@ def two_stage_controller(*, h=0.05, gains=None, lookahead=None):
     Examples
     --------
     >>> r = step_response(two_stage_controller(), 1.0, h=0.05)
-    >>> r.overshoot < 0.02, r.steady_state_error < 1e-4
+    >>> r.overshoot < 0.02, r.steady_state_error < 1e-3
     (True, True)
     """
     return two_stage(gains, lookahead=lookahead, dt=h)

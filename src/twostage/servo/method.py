@@ -297,8 +297,8 @@ def two_stage(gains=None, *, lookahead=None, dt=0.05, u_max=1.0, tau=1.0):
 
 
 # Tuned parameter sets: found by the searches of twostage.servo.search (re-derived in tests).
-TWO_STAGE = TwoStageGains(Kp=0.7, Ki=0.0, Kd=0.32, e_small=0.02, e_large=0.04,
-                          v_small=0.02, v_large=0.05)
-TWO_STAGE_LOOKAHEAD = 1.0
+TWO_STAGE = TwoStageGains(Kp=0.7, Ki=0.2, Kd=0.32, e_small=0.02, e_large=0.1,
+                          v_small=0.01, v_large=0.3)
+TWO_STAGE_LOOKAHEAD = 2.0
 FAIR_PD = (0.7, 0.32)
 HIGH_GAIN_PD = (15.0, 4.8)

@@ -28,13 +28,15 @@ import functools
 import math
 
 import numpy as np
+from scipy.optimize import brentq
 
 from .. import _validate as v
 from ..simulate import NonlinearPlant
 from ..symbolic import NUMPY
 
 __all__ = ["servo_rhs", "servo_output", "servo_plant", "switching_curve", "switching_function",
-           "phase_trajectory", "minimum_time_analytic", "optimal_move", "OptimalMove"]
+           "phase_trajectory", "minimum_time_analytic", "settling_time_bound", "optimal_move",
+           "OptimalMove"]
 
 
 def servo_rhs(x, u, ops=NUMPY, *, tau=1.0):
@@ -181,6 +183,69 @@ def minimum_time_analytic(x0, y0=0.0, *, tau=1.0):
         x0, y0 = -x0, -y0
     y1 = math.sqrt(max(0.0, 1.0 - (1.0 - y0) * math.exp(x0 + y0)))
     return math.log((1.0 - y0) / (1.0 - y1)) + math.log1p(y1)
+
+
+def _stopping_distance_inverse(c):
+    """The velocity y >= 0 whose stopping distance at u = -1, y - ln(1 + y), is c >= 0."""
+    if c == 0:
+        return 0.0
+    # y - ln(1 + y) increases on y > 0 and exceeds c at y = 2c + 2 (c + 2 > ln(2c + 3))
+    return brentq(lambda y: y - math.log1p(y) - c, 0.0, 2.0 * c + 2.0, xtol=1e-15, rtol=1e-15)
+
+
+def settling_time_bound(X, *, band=0.02, tau=1.0):
+    r"""Shortest time in which ANY control |u| <= 1 can settle a move of size X in the band.
+
+    A lower bound on the settling time of every controller, sampled or not: the
+    position must be in [X (1 - band), X (1 + band)] from t_s on. In the error
+    coordinates of :func:`switching_curve` (target 0, start (-X, 0), half-width
+    w = band X), the states from which *some* admissible control keeps |x| <= w for
+    ever are, for y >= 0, those with x >= -w and x + (y - ln(1 + y)) <= w (brake
+    at u = -1 and stop inside). Along any trajectory with y >= 0,
+
+    .. math:: \frac{d}{dt}\bigl(x + y - \ln(1 + y)\bigr) = \frac{y (1 + u)}{1 + y} \ge 0,
+
+    so the trajectory can never cross the braking curve back into that set: it
+    must enter through the edge x = -w with y <= y_c, where y_c - ln(1 + y_c) = 2w.
+    Below the braking curve the fastest velocity profile is u = +1 and then the
+    braking curve itself, so the bound is the time of the time-optimal move to
+    (w, 0) less the braking time from the corner (-w, y_c), ln(1 + y_c); or, when
+    the u = +1 arc from rest meets the edge before it meets the braking curve
+    (large X), the time of that arc to x = -w.
+
+    Parameters
+    ----------
+    X : float
+        Move size (> 0).
+    band : float
+        Half-width of the settling band as a fraction of X (0.02: the 2 % band).
+    tau : float
+        Plant time constant (time and position scale with it).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> round(settling_time_bound(5.0) / minimum_time_analytic(-5.0), 3)
+    0.926
+    """
+    X = v.positive(X, "X", what="move size")
+    band = v.positive(band, "band", what="half-width of the settling band (fraction of X)")
+    if not band < 1:
+        raise ValueError(f"band must be below 1 (a fraction of X), got {band!r}")
+    tau = v.positive(tau, "tau", what="plant time constant")
+    if tau != 1.0:
+        return tau * settling_time_bound(X / tau, band=band)
+    w = band * X
+    y_c = _stopping_distance_inverse(2.0 * w)          # corner (-w, y_c) of the safe set
+    y_1 = math.sqrt(1.0 - math.exp(-(X + w)))          # switch velocity of the move to (w, 0)
+    if y_c < y_1:                                      # the braking curve reaches the edge
+        return minimum_time_analytic(-(X + w)) - math.log1p(y_c)
+    # u = +1 from rest: x(t) + X = t - 1 + e^(-t); reach -w
+    gap = X - w
+    return brentq(lambda t: t - 1.0 + math.exp(-t) - gap, 0.0, gap + 1.0, xtol=1e-15)
 
 
 class OptimalMove:

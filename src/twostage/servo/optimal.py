@@ -34,7 +34,7 @@ from ..simulate import simulate_batch
 from .method import TimeOptimalLaw
 from .model import minimum_time_analytic, servo_plant
 
-__all__ = ["MinimumTimeResult", "MinimumTimeError", "minimum_time"]
+__all__ = ["MinimumTimeResult", "MinimumTimeError", "minimum_time", "minimum_settling_time"]
 
 _METHODS = ("multiple_shooting",)
 
@@ -145,11 +145,55 @@ def minimum_time(x0, y0=0.0, *, N=100, u_max=1.0, tau=1.0, substeps=4,
     v.choice(method, "method", _METHODS)
     tol = v.positive(tol, "tol")
     max_iter = v.integer(max_iter, "max_iter", minimum=1)
+    return _solve(x0, y0, 0.0, N=N, u_max=u_max, tau=tau, substeps=substeps, tol=tol,
+                  max_iter=max_iter, raise_on_failure=raise_on_failure)
+
+
+def minimum_settling_time(X, *, band=0.02, N=100, tau=1.0, substeps=4, tol=1e-10,
+                          max_iter=500, raise_on_failure=True):
+    """Minimum time after which a move of size X can stay in the band for ever (CasADi).
+
+    The numerical twin of :func:`twostage.servo.model.settling_time_bound`: the same
+    multiple shooting as :func:`minimum_time`, with the terminal condition z(T) = 0
+    replaced by the set from which braking at u = -1 stops inside the band,
+    x(T) >= -w, x(T) + y(T) - ln(1 + y(T)) <= w, y(T) >= 0 (w = band X; error
+    coordinates, start (-X, 0)).
+
+    Parameters
+    ----------
+    X : float
+        Move size (> 0).
+    band : float
+        Half-width of the band as a fraction of X, in (0, 1).
+
+    Other parameters are those of :func:`minimum_time` (u_max is 1 here).
+
+    Returns
+    -------
+    MinimumTimeResult
+    """
+    X = v.positive(X, "X", what="move size")
+    band = v.positive(band, "band", what="half-width of the settling band (fraction of X)")
+    if not band < 1:
+        raise ValueError(f"band must be below 1 (a fraction of X), got {band!r}")
+    tau = v.positive(tau, "tau", what="plant time constant")
+    N = v.integer(N, "N", minimum=2, what="shooting intervals")
+    substeps = v.integer(substeps, "substeps", minimum=1)
+    tol = v.positive(tol, "tol")
+    max_iter = v.integer(max_iter, "max_iter", minimum=1)
+    return _solve(-X, 0.0, band * X, N=N, u_max=1.0, tau=tau, substeps=substeps, tol=tol,
+                  max_iter=max_iter, raise_on_failure=raise_on_failure)
+
+
+def _solve(x0, y0, w, *, N, u_max, tau, substeps, tol, max_iter, raise_on_failure):
+    """Solve to the origin (w = 0) or to the safe set of the band |x| <= w (w > 0)."""
     start = time.perf_counter()
-    nlp_solver = _solver(N, substeps, u_max, tau, tol, max_iter)
+    band = w > 0
+    nlp_solver = _solver(N, substeps, u_max, tau, tol, max_iter, band)
     guess = _initial_guess(x0, y0, N, u_max, tau)
-    lbx, ubx, lbg, ubg = _bounds(N, u_max)
-    sol = nlp_solver(x0=guess, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=[x0, y0])
+    lbx, ubx, lbg, ubg = _bounds(N, u_max, band)
+    sol = nlp_solver(x0=guess, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
+                     p=[x0, y0, w] if band else [x0, y0])
     stats = nlp_solver.stats()
     w = np.asarray(sol["x"]).ravel()
     T, z, u = _unpack(w, N)
@@ -161,21 +205,27 @@ def minimum_time(x0, y0=0.0, *, N=100, u_max=1.0, tau=1.0, substeps=4,
                                iterations=int(stats["iter_count"]),
                                solve_time=time.perf_counter() - start)
     if not success and raise_on_failure:
-        raise MinimumTimeError(f"IPOPT did not solve the minimum-time problem from "
+        raise MinimumTimeError(f"IPOPT did not solve the minimum-time problem"
+                               f"{' to the band' if band else ''} from "
                                f"({x0}, {y0}): {message} after {result.iterations} iterations")
     return result
 
 
 @functools.lru_cache(maxsize=32)
-def _solver(N, substeps, u_max, tau, tol, max_iter):
+def _solver(N, substeps, u_max, tau, tol, max_iter, band=False):
     """The IPOPT solver of one problem size; the start (x0, y0) is a parameter."""
-    return casadi.nlpsol("minimum_time", "ipopt", _build(N, substeps, u_max, tau),
+    return casadi.nlpsol("minimum_time", "ipopt", _build(N, substeps, u_max, tau, band),
                          {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
                           "ipopt.tol": tol, "ipopt.max_iter": max_iter})
 
 
-def _build(N, substeps, u_max, tau):
-    """The NLP dict: variables w = [T, z_0 .. z_N, u_0 .. u_{N-1}], parameters (x0, y0)."""
+def _build(N, substeps, u_max, tau, band=False):
+    """The NLP dict: variables w = [T, z_0 .. z_N, u_0 .. u_{N-1}], parameters (x0, y0[, w]).
+
+    Terminal condition: z_N = 0, or (band) the safe set of |x| <= w: x_N + w >= 0 and
+    w - x_N - d(y_N) >= 0, with d the braking distance at u = -u_max (y_N >= 0 is a
+    bound, so the logarithm stays defined).
+    """
     rhs = servo_plant(tau=tau).casadi_rhs             # the simulator's own rhs, traced
     z, uu, dt = casadi.SX.sym("z", 2), casadi.SX.sym("u", 1), casadi.SX.sym("dt")
     h = dt / substeps
@@ -192,14 +242,20 @@ def _build(N, substeps, u_max, tau):
     T = casadi.SX.sym("T")
     Z = casadi.SX.sym("Z", 2, N + 1)
     U = casadi.SX.sym("U", 1, N)
-    p = casadi.SX.sym("p", 2)
+    p = casadi.SX.sym("p", 3 if band else 2)
     gap = step(Z[:, :N], U, T / N) - Z[:, 1:]          # multiple-shooting continuity
-    g = casadi.vertcat(Z[:, 0] - p, casadi.vec(gap), Z[:, N])
+    if band:
+        a = Z[1, N] / u_max
+        brake = tau * u_max * (a - casadi.log(1 + a))  # -switching_curve(y), y >= 0
+        end = casadi.vertcat(Z[0, N] + p[2], p[2] - Z[0, N] - brake)
+    else:
+        end = Z[:, N]
+    g = casadi.vertcat(Z[:, 0] - p[:2], casadi.vec(gap), end)
     w = casadi.vertcat(T, casadi.vec(Z), casadi.vec(U))
     return {"x": w, "f": T, "g": g, "p": p}
 
 
-def _bounds(N, u_max):
+def _bounds(N, u_max, band=False):
     n_w = 1 + 2 * (N + 1) + N
     lbx = np.full(n_w, -np.inf)
     ubx = np.full(n_w, np.inf)
@@ -207,7 +263,11 @@ def _bounds(N, u_max):
     lbx[1 + 2 * (N + 1):] = -u_max
     ubx[1 + 2 * (N + 1):] = u_max
     n_g = 2 + 2 * N + 2
-    return lbx, ubx, np.zeros(n_g), np.zeros(n_g)
+    lbg, ubg = np.zeros(n_g), np.zeros(n_g)
+    if band:
+        lbx[2 * (N + 1)] = 0.0                        # y_N >= 0
+        ubg[-2:] = np.inf                             # the two terminal inequalities
+    return lbx, ubx, lbg, ubg
 
 
 def _initial_guess(x0, y0, N, u_max, tau):

@@ -10,12 +10,17 @@ under the same constraints for every controller:
   <= `activity_max` (0.5) with sensor noise of std 0.005 on position and
   velocity (seed 0), and for the two-stage controller also <= 0.1 without noise.
 
+The two-stage controller meets two more, which the chapter asks of it and not of
+the PD baseline: a smooth hand-over (the fuzzy gate strictly between 0 and 1 on at
+least 5 samples of every move) and no steady-state error under a constant load of
+0.05 (which the baseline, a PD, cannot meet: it rests with the offset 0.05 / K_p).
+
 :func:`search_pd` grids (K_p, K_d) of the saturated PD; run without the noise
 constraint it gives the high-gain PD, with it the *fair linear baseline*.
 :func:`search_two_stage` grids the supervisor thresholds, the PDI's integral gain
-and the time-optimal law's look-ahead, with K_p, K_d of the PDI fixed to the fair
-baseline's (at rest the two-stage controller *is* its PDI, so it inherits the
-baseline's calm under noise).
+and the time-optimal law's look-ahead (2,160 candidates, about 40 s), with K_p,
+K_d of the PDI fixed to the fair baseline's (at rest the two-stage controller *is*
+its PDI, so it inherits the baseline's calm under noise).
 
 The two-stage grid runs every candidate in one batch through
 :class:`BatchTwoStage`, a vectorised twin of :func:`twostage.servo.method.two_stage`
@@ -41,11 +46,15 @@ __all__ = ["SearchResult", "search_pd", "search_two_stage", "BatchTwoStage", "ev
 
 NOISE_STD = 0.005
 H = 0.05
+#: Constant load of the load test (in units of the control limit).
+LOAD = 0.05
+#: Samples with 0 < o_PDI < 1 that every move must show (5 h = 0.25 time units).
+BLEND_MIN = 5
 
-#: The chapter's two-stage grid (486 candidates; lookahead in units of h).
-TWO_STAGE_GRID = {"Ki": (0.0, 0.1), "e_small": (0.01, 0.02, 0.03),
-                  "e_large": (0.04, 0.06, 0.1), "v_small": (0.01, 0.02, 0.03),
-                  "v_large": (0.05, 0.1, 0.2), "lookahead": (0.0, 0.5, 1.0)}
+#: The chapter's two-stage grid (2,160 candidates; lookahead in units of h).
+TWO_STAGE_GRID = {"Ki": (0.0, 0.05, 0.1, 0.2, 0.3), "e_small": (0.01, 0.02, 0.03),
+                  "e_large": (0.05, 0.1, 0.2), "v_small": (0.01, 0.02, 0.03),
+                  "v_large": (0.1, 0.2, 0.3, 0.5), "lookahead": (0.0, 1.0, 2.0, 3.0)}
 #: The chapter's saturated-PD grids: (Kp axis, Kd axis).
 FAIR_PD_GRID = (tuple(np.round(np.linspace(0.2, 2.0, 19), 3)),
                 tuple(np.round(np.linspace(0.0, 1.0, 26), 3)))
@@ -71,19 +80,21 @@ class SearchResult:
     table: pd.DataFrame
 
 
-def evaluate(controller, n_candidates, *, X=STEP_SIZES, h=H, noise_std=0.0, seed=0):
-    """Worst ratio, max overshoot and max activity of each of n candidates (one batch).
+def evaluate(controller, n_candidates, *, X=STEP_SIZES, h=H, noise_std=0.0, seed=0, load=0.0):
+    """Worst ratio, overshoot, activity and steady-state error of n candidates (one batch).
 
     `controller` is a batch controller for n_candidates * len(X) members, candidate
     major (member i*len(X) + j = candidate i, move X[j]).
     """
     sizes = np.tile(np.asarray(X, dtype=float), n_candidates)
-    runs = step_responses(controller, sizes, h=h, noise_std=noise_std, seed=seed)
+    runs = step_responses(controller, sizes, h=h, noise_std=noise_std, seed=seed, load=load)
     shape = (n_candidates, len(X))
-    ratio = np.array([r.ratio for r in runs]).reshape(shape)
-    over = np.array([r.overshoot for r in runs]).reshape(shape)
-    act = np.array([r.activity for r in runs]).reshape(shape)
-    return ratio.max(axis=1), over.max(axis=1), act.max(axis=1)
+
+    def worst(name):
+        return np.array([getattr(r, name) for r in runs]).reshape(shape).max(axis=1)
+
+    return (worst("ratio"), worst("overshoot"), worst("activity"),
+            worst("steady_state_error"))
 
 
 def search_pd(Kp, Kd, *, X=STEP_SIZES, h=H, overshoot_max=0.02, activity_max=None,
@@ -108,12 +119,12 @@ def search_pd(Kp, Kd, *, X=STEP_SIZES, h=H, overshoot_max=0.02, activity_max=Non
     grid = np.array(list(itertools.product(np.asarray(Kp, float), np.asarray(Kd, float))))
     nx = len(X)
     ctrl = SaturatedPD(np.repeat(grid[:, 0], nx), np.repeat(grid[:, 1], nx))
-    ratio, over, _ = evaluate(ctrl, len(grid), X=X, h=h)
+    ratio, over, _, _ = evaluate(ctrl, len(grid), X=X, h=h)
     feasible = over <= overshoot_max
     act = np.full(len(grid), np.nan)
     if activity_max is not None:
         activity_max = v.positive(activity_max, "activity_max")
-        _, _, act = evaluate(ctrl, len(grid), X=X, h=h, noise_std=noise_std, seed=seed)
+        _, _, act, _ = evaluate(ctrl, len(grid), X=X, h=h, noise_std=noise_std, seed=seed)
         feasible &= act <= activity_max
     table = pd.DataFrame({"Kp": grid[:, 0], "Kd": grid[:, 1], "worst ratio": ratio,
                           "max overshoot": over, "max activity (noise)": act,
@@ -138,8 +149,10 @@ class BatchTwoStage:
         self.reset()
 
     def reset(self):
-        """Integral states to zero."""
+        """Integral states and blend counts to zero."""
         self.z = 0.0
+        self.blending = 0
+
 
     def __call__(self, r, y):
         p = self.p
@@ -148,6 +161,7 @@ class BatchTwoStage:
         mu_e = np.clip((p["e_large"] - np.abs(e)) / (p["e_large"] - p["e_small"]), 0, 1)
         mu_v = np.clip((p["v_large"] - np.abs(vel)) / (p["v_large"] - p["v_small"]), 0, 1)
         o = mu_e * mu_v
+        self.blending = self.blending + ((o > 0) & (o < 1))       # samples inside the zone
         u_to = np.zeros_like(e)
         for d, law in self.laws.items():
             pick = p["lookahead"] == d
@@ -159,8 +173,22 @@ class BatchTwoStage:
 
 
 def search_two_stage(grid, *, Kp, Kd, X=STEP_SIZES, h=H, overshoot_max=0.02,
-                     activity_max=0.5, activity_quiet=0.1, noise_std=NOISE_STD, seed=0):
+                     activity_max=0.5, activity_quiet=0.1, blend_min=BLEND_MIN, load=LOAD,
+                     load_error_max=0.002, noise_std=NOISE_STD, seed=0):
     """Grid search of the two-stage controller's thresholds, K_i and look-ahead.
+
+    Every candidate runs every move three times: nominal, with sensor noise and
+    with a constant load. It is feasible when, on every move,
+
+    * nominal: overshoot <= `overshoot_max`, activity at rest <= `activity_quiet`,
+      and the supervisor's gate o_PDI lies strictly between 0 and 1 on at least
+      `blend_min` samples (the blend is smooth: the hand-over takes several samples
+      instead of acting as a switch);
+    * with noise: activity at rest <= `activity_max`;
+    * with the load: steady-state error <= `load_error_max` (a fraction of X). A
+      PD rests with the offset load / K_p, so this asks for the integral (K_i > 0).
+
+    The best candidate has the smallest worst ratio t_s / T* over the nominal moves.
 
     Parameters
     ----------
@@ -176,6 +204,8 @@ def search_two_stage(grid, *, Kp, Kd, X=STEP_SIZES, h=H, overshoot_max=0.02,
     SearchResult
         ``best`` holds the TwoStageGains fields and ``lookahead`` (in units of h).
     """
+    blend_min = v.integer(blend_min, "blend_min", minimum=0)
+    load = v.real(load, "load")
     names = ("Ki", "e_small", "e_large", "v_small", "v_large", "lookahead")
     rows = [c for c in itertools.product(*(np.asarray(grid[n], float) for n in names))
             if c[1] < c[2] and c[3] < c[4]]
@@ -183,17 +213,22 @@ def search_two_stage(grid, *, Kp, Kd, X=STEP_SIZES, h=H, overshoot_max=0.02,
     nx = len(X)
     params = {n: np.repeat(cand[n].to_numpy(), nx) for n in names}
     params["lookahead"] = params["lookahead"] * h
-
-    def make():
-        return BatchTwoStage(Kp=Kp, Kd=Kd, dt=h, **params)
-
-    ratio, over, quiet = evaluate(make(), len(cand), X=X, h=h)
-    _, _, noisy = evaluate(make(), len(cand), X=X, h=h, noise_std=noise_std, seed=seed)
+    nominal = BatchTwoStage(Kp=Kp, Kd=Kd, dt=h, **params)
+    ratio, over, quiet, _ = evaluate(nominal, len(cand), X=X, h=h)
+    blend = nominal.blending.reshape(len(cand), nx).min(axis=1)
+    _, _, noisy, _ = evaluate(BatchTwoStage(Kp=Kp, Kd=Kd, dt=h, **params), len(cand), X=X,
+                              h=h, noise_std=noise_std, seed=seed)
+    _, _, _, loaded = evaluate(BatchTwoStage(Kp=Kp, Kd=Kd, dt=h, **params), len(cand), X=X,
+                               h=h, load=load)
     cand["worst ratio"] = ratio
     cand["max overshoot"] = over
     cand["max activity"] = quiet
     cand["max activity (noise)"] = noisy
-    cand["feasible"] = (over <= overshoot_max) & (quiet <= activity_quiet) & (noisy <= activity_max)
+    cand["min blend samples"] = blend
+    cand["max error (load)"] = loaded
+    cand["feasible"] = ((over <= overshoot_max) & (quiet <= activity_quiet)
+                        & (blend >= blend_min) & (noisy <= activity_max)
+                        & (loaded <= load_error_max))
     return _best(cand, list(names))
 
 

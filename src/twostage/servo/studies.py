@@ -28,13 +28,19 @@ from .. import _validate as v
 from ..metrics import overshoot, settling_time, total_variation
 from ..simulate import simulate_batch
 from .method import FAIR_PD, HIGH_GAIN_PD, SaturatedPD, TimeOptimalLaw, two_stage
-from .model import minimum_time_analytic, servo_plant, servo_rhs, switching_function
+from .model import (
+    minimum_time_analytic,
+    servo_plant,
+    servo_rhs,
+    settling_time_bound,
+    switching_function,
+)
 from .optimal import minimum_time
 
 __all__ = ["StepResponse", "IdealResponse", "NoisySensor", "step_response", "step_responses",
            "ideal_response", "chattering_study", "default_t_final", "STEP_SIZES",
            "CONTROLLERS", "chapter_controllers", "results_table", "convergence_table",
-           "ideal_settling_time", "select"]
+           "ideal_settling_time", "select", "summary_table", "speedup_table", "BOUND"]
 
 #: Step sizes of the results table (issue: at least 0.5, 1, 2 and 5).
 STEP_SIZES = (0.5, 1.0, 2.0, 5.0)
@@ -136,12 +142,17 @@ class NoisySensor:
 
 
 def default_t_final(X, rest_window=5.0):
-    """Run length: 4 T*(max X) plus the rest window (every chapter controller settles by then)."""
-    return 4.0 * minimum_time_analytic(-float(np.max(X))) + rest_window
+    """Run length: 4 T*(max(X, 5)) plus the rest window.
+
+    At least the results table's 4 T*(5) + 5 = 30.5 for every move, so a single run
+    and the table agree, and the PDI's integral (slowest mode about K_p / K_i = 3.5
+    time units) has settled before the rest window.
+    """
+    return 4.0 * minimum_time_analytic(-max(float(np.max(X)), STEP_SIZES[-1])) + rest_window
 
 
-def step_responses(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, t_final=None,
-                   u_max=1.0, rest_window=5.0, substeps=1):
+def step_responses(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, load=0.0,
+                   t_final=None, u_max=1.0, rest_window=5.0, substeps=1):
     """Moves of the sizes X, all in one :func:`~twostage.simulate.simulate_batch`.
 
     Parameters
@@ -159,6 +170,11 @@ def step_responses(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, t_f
         Sensor noise std on position and velocity (:class:`NoisySensor`).
     seed : int
         Noise seed.
+    load : float
+        Constant load on the motor during the whole run, in units of the control:
+        the plant receives sat(v) + load (dy/dt = (sat(v) + load - y) / tau), so the
+        load is not limited by the actuator. A PD controller then rests with the
+        offset load / K_p; an integral removes it.
     t_final : float, optional
         Run length (default :func:`default_t_final`).
     u_max : float
@@ -179,6 +195,9 @@ def step_responses(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, t_f
         raise ValueError(f"X must hold positive move sizes, got {X!r}")
     h = v.positive(h, "h", what="sampling period")
     mismatch = v.positive(mismatch, "mismatch", what="plant/model time-constant ratio")
+    load = v.real(load, "load", what="constant load in units of the control")
+    if not math.isfinite(load):
+        raise ValueError(f"load must be finite, got {load!r}")
     u_max = v.positive(u_max, "u_max", what="control limit |u| <= u_max")
     rest_window = v.positive(rest_window, "rest_window")
     t_final = default_t_final(X, rest_window) if t_final is None else v.positive(t_final,
@@ -189,13 +208,13 @@ def step_responses(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, t_f
     res = simulate_batch(servo_plant(tau=mismatch, substeps=substeps), sensor, t_final, dt=h,
                          x0=np.zeros((X.size, 2)), reference=np.outer(X, np.ones(
                              int(math.floor(t_final / h + 1e-9)) + 1)),
-                         u_limits=(-u_max, u_max))
+                         u_limits=(-u_max, u_max), disturbance=load, disturbance_channel="input")
     return [_summarise(res.t, res.x[i], res.u[i], res.v[i], X[i], h, mismatch, noise_std,
                        rest_window) for i in range(X.size)]
 
 
-def step_response(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, t_final=None,
-                  u_max=1.0, rest_window=5.0):
+def step_response(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, load=0.0,
+                  t_final=None, u_max=1.0, rest_window=5.0):
     """One rest-to-rest move of size X with sampling period h (see :func:`step_responses`).
 
     Returns
@@ -211,7 +230,8 @@ def step_response(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, t_fi
     """
     X = v.positive(X, "X", what="move size")
     return step_responses(controller, [X], h=h, mismatch=mismatch, noise_std=noise_std,
-                          seed=seed, t_final=t_final, u_max=u_max, rest_window=rest_window)[0]
+                          seed=seed, load=load, t_final=t_final, u_max=u_max,
+                          rest_window=rest_window)[0]
 
 
 def _summarise(t, x, u, req, X, h, mismatch, noise_std, rest_window):
@@ -353,8 +373,10 @@ def chattering_study(h_values=(0.01, 0.02, 0.05, 0.1, 0.2), *, X=(0.5, 1.0, 2.0)
     return pd.DataFrame(rows)
 
 
+#: Row label of the settling-time lower bound (:func:`~twostage.servo.model.settling_time_bound`).
+BOUND = "bound: any |u| <= 1"
 #: Row labels of the results table, in order.
-CONTROLLERS = ("CasADi optimum", "ideal switching law", "sampled switching law",
+CONTROLLERS = ("CasADi optimum", BOUND, "ideal switching law", "sampled switching law",
                "high-gain saturated PD", "fair linear (saturated PD)", "two-stage")
 
 
@@ -374,7 +396,8 @@ def ideal_settling_time(X, band=0.02):
     return float(settling_time(t, pos, X, initial=0.0, band=band)), ideal
 
 
-def results_table(X=STEP_SIZES, *, h=0.05, mismatch=1.0, noise_std=0.0, seed=0, N=100):
+def results_table(X=STEP_SIZES, *, h=0.05, mismatch=1.0, noise_std=0.0, seed=0, load=0.0,
+                  N=100):
     """The chapter's results table: every controller on every move size X.
 
     Parameters
@@ -387,6 +410,10 @@ def results_table(X=STEP_SIZES, *, h=0.05, mismatch=1.0, noise_std=0.0, seed=0, 
         Plant time constant over the model's (the controllers keep the model's 1).
     noise_std : float
         Sensor noise std on position and velocity.
+    load : float
+        Constant load (see :func:`step_responses`). With a load the optimum, the
+        bound and the ideal law (all for the unloaded plant) are left out; the
+        ratios stay relative to the unloaded plant's T*.
     N : int
         Shooting intervals of the CasADi optimum (computed for the plant that runs).
 
@@ -395,21 +422,26 @@ def results_table(X=STEP_SIZES, *, h=0.05, mismatch=1.0, noise_std=0.0, seed=0, 
     pandas.DataFrame
         Long format: controller, X, settling time, ratio to T* (the running plant's
         minimum time), overshoot (%), steady-state error (%), activity at rest. The
+        row :data:`BOUND` is the shortest settling time of any control |u| <= 1
+        (:func:`~twostage.servo.model.settling_time_bound`; its overshoot, error and
+        activity are not defined and left NaN). The
         ideal continuous-time law is listed for the nominal, noise-free case only
         (with mismatch or noise it slides along the curve with infinitely fast
         switching, which has no sampled counterpart).
     """
     X = tuple(float(x) for x in v.vector(X, "X", what="move sizes"))
     rows = []
-    for x in X:
+    for x in X if load == 0.0 else ():
         opt = minimum_time(-x, N=N, tau=mismatch)
         rows.append(_row("CasADi optimum", x, opt.T, opt.T, 0.0, 0.0, 0.0))
+        rows.append(_row(BOUND, x, settling_time_bound(x, tau=mismatch), opt.T, math.nan,
+                         math.nan, math.nan))
         if mismatch == 1.0 and noise_std == 0.0:
             ts, _ = ideal_settling_time(x)
             rows.append(_row("ideal switching law", x, ts, opt.T, 0.0, 0.0, 0.0))
     for name, ctrl in chapter_controllers(h).items():
         for r in step_responses(ctrl, X, h=h, mismatch=mismatch, noise_std=noise_std,
-                                seed=seed):
+                                seed=seed, load=load):
             rows.append(_row(name, r.X, r.settling_time, r.T_star, r.overshoot,
                              r.steady_state_error, r.activity))
     table = pd.DataFrame(rows)
@@ -424,6 +456,53 @@ def select(table, controller):
         raise ValueError(f"controller must be one of {tuple(table['controller'].unique())}, "
                          f"got {controller!r}")
     return table[table["controller"] == controller].set_index("X")
+
+
+def summary_table(table):
+    """One row per controller of a :func:`results_table`: t_s / T* per X, worst of the rest.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index: controller (the table's order). Columns: "t_s / T*, X = ..." for every
+        X, then the largest overshoot (%), steady-state error (%) and activity at rest
+        over the moves.
+    """
+    order = [c for c in CONTROLLERS if c in set(table["controller"])]
+    ratio = table.pivot(index="controller", columns="X", values="ratio to T*").loc[order]
+    ratio.columns = [f"t_s / T*, X = {x:g}" for x in ratio.columns]
+    worst = table.groupby("controller")[["overshoot (%)", "steady-state error (%)",
+                                         "activity at rest"]].max().loc[order]
+    worst.columns = ["max overshoot (%)", "max steady-state error (%)", "max activity at rest"]
+    return ratio.join(worst)
+
+
+def speedup_table(table, *, target=0.20, baseline="fair linear (saturated PD)",
+                  controller="two-stage"):
+    """How much faster `controller` settles than `baseline`, and the most any controller could.
+
+    The largest possible speed-up over the baseline is 1 - t_bound / t_baseline with
+    t_bound the settling-time lower bound (row :data:`BOUND`): no controller with
+    |u| <= 1 settles sooner, so where it is below `target` the target cannot be met.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index X. Columns: the two settling times, the bound, the speed-up (%), the
+        largest possible speed-up (%), and whether the target is met, missed, or
+        impossible.
+    """
+    target = v.positive(target, "target", what="speed-up as a fraction")
+    base = select(table, baseline)["settling time"]
+    ours = select(table, controller)["settling time"]
+    bound = select(table, BOUND)["settling time"]
+    speed = 1 - ours / base
+    best = 1 - bound / base
+    verdict = np.where(speed >= target, "met", np.where(best < target, "impossible", "missed"))
+    return pd.DataFrame({f"{baseline}: t_s": base, f"{controller}: t_s": ours,
+                         "bound: t_s": bound, "speed-up (%)": 100 * speed,
+                         "largest possible (%)": 100 * best,
+                         f"target {100 * target:g} %": verdict})
 
 
 def _row(name, X, ts, T_star, over, sse, activity):

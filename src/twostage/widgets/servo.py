@@ -63,11 +63,13 @@ class SupervisorExercise(_Exercise):
 
     Attributes
     ----------
-    e_small, e_large, v_small, v_large, Kp, Kd : ipywidgets.FloatSlider
+    e_small, e_large, v_small, v_large, Kp, Ki, Kd : ipywidgets.FloatSlider
     X : ipywidgets.Dropdown
         Move size.
     noise : ipywidgets.Checkbox
         Sensor noise std 0.005 on position and velocity.
+    load : ipywidgets.Checkbox
+        A constant load of 0.05 on the motor (the search's load test).
     result : dict or None
         {"two-stage": StepResponse, "fair linear": StepResponse}; None while the
         thresholds are inconsistent.
@@ -83,19 +85,22 @@ class SupervisorExercise(_Exercise):
         self.v_small = _slider(g.v_small, 0.0, 0.3, 0.005, "|y| small")
         self.v_large = _slider(g.v_large, 0.005, 0.6, 0.005, "|y| large")
         self.Kp = _slider(g.Kp, 0.05, 20.0, 0.05, "PDI K_p", ".2f")
+        self.Ki = _slider(g.Ki, 0.0, 2.0, 0.05, "PDI K_i", ".2f")
         self.Kd = _slider(g.Kd, 0.0, 6.0, 0.02, "PDI K_d", ".2f")
         self.X = W.Dropdown(options=list(servo.STEP_SIZES), value=0.5, description="X")
         self.noise = W.Checkbox(value=False, description="sensor noise (std 0.005)")
+        self.load = W.Checkbox(value=False, description=f"load {servo.search.LOAD:g}")
         self.summary = W.HTML()
         self.output = W.Output()
         self.result = None
         self.figure = None
-        controls = [self.e_small, self.e_large, self.v_small, self.v_large, self.Kp, self.Kd,
-                    self.X, self.noise]
+        controls = [self.e_small, self.e_large, self.v_small, self.v_large, self.Kp, self.Ki,
+                    self.Kd, self.X, self.noise, self.load]
         self._observe(controls)
         self.widget = W.VBox([W.HBox([self.e_small, self.e_large]),
                               W.HBox([self.v_small, self.v_large]),
-                              W.HBox([self.Kp, self.Kd]), W.HBox([self.X, self.noise]),
+                              W.HBox([self.Kp, self.Ki, self.Kd]),
+                              W.HBox([self.X, self.noise, self.load]),
                               self.summary, self.output])
         self.update()
 
@@ -106,15 +111,19 @@ class SupervisorExercise(_Exercise):
             self.result = None
             self.summary.value = "<b>each 'small' edge must be below its 'large' edge</b>"
             return
-        gains = servo.TwoStageGains(Kp=self.Kp.value, Ki=0.0, Kd=self.Kd.value,
+        gains = servo.TwoStageGains(Kp=self.Kp.value, Ki=self.Ki.value, Kd=self.Kd.value,
                                     e_small=self.e_small.value, e_large=self.e_large.value,
                                     v_small=self.v_small.value, v_large=self.v_large.value)
         noise = 0.005 if self.noise.value else 0.0
-        runs = {name: servo.step_response(c, self.X.value, h=self.h, noise_std=noise)
+        load = servo.search.LOAD if self.load.value else 0.0
+        horizon = servo.studies.default_t_final(servo.STEP_SIZES)   # the results table's
+        runs = {name: servo.step_response(c, self.X.value, h=self.h, noise_std=noise, load=load,
+                                          t_final=horizon)
                 for name, c in (("two-stage", servo.two_stage_controller(h=self.h, gains=gains)),
                                 ("fair linear", servo.linear_controller("fair")))}
         self._show(runs, f"X = {self.X.value:g}, h = {self.h:g}"
-                         + (", sensor noise 0.005" if noise else ""))
+                         + (", sensor noise 0.005" if noise else "")
+                         + (f", load {load:g}" if load else ""))
 
 
 class SamplingExercise(_Exercise):
