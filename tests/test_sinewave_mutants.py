@@ -17,15 +17,27 @@ sampled gain margin of PID(1, 2, 0.5) the critical gain of the sampled loop: the
 ====================================  ==============================================================
 """
 
+import cmath
 import math
 
 import control
 import numpy as np
 import pytest
 
+from twostage import sinewave
 from twostage.pid import DiscretePID, PIDParameters
 from twostage.simulate import simulate_loop
-from twostage.sinewave import dispersion, loop_analysis
+from twostage.sinewave import (
+    dispersion,
+    loop_analysis,
+    phase_crossover,
+    point_from_pid,
+    robust_pid,
+    sampled_pid,
+    sine_experiment,
+)
+
+LAG3 = control.tf([1], [1, 3, 3, 1])             # 1/(s + 1)^3: ω_c = √3, K_c = 8
 
 
 def test_loop_dispersion_radius_is_eq_34_for_any_pid():
@@ -50,3 +62,231 @@ def test_sampled_gain_margin_is_the_critical_gain_of_the_sampled_loop():
                             reference=1.0)
         tails.append(np.abs(res.e[-200:]).max())
     assert tails[0] < 1e-2 and tails[1] > 1e2
+
+
+# ----------------------------------------------------------------------------- argument names
+# House style: a bad argument is reported by its name and the rule it breaks (_validate).
+
+P_CHECK = PIDParameters(2.0, 4.0, 0.5)
+POINTS = [0.30 - 0.50j, 0.20 - 0.45j, 0.25 - 0.60j]
+
+
+@pytest.mark.parametrize("call, exc, match", [
+    (lambda: point_from_pid(P_CHECK, 0.0, 50.0), ValueError, "^omega must be positive"),
+    (lambda: point_from_pid(P_CHECK, 1.0, "50"), TypeError, "^phase_margin must be a real"),
+    (lambda: dispersion(POINTS, P_CHECK, -1.0), ValueError, "^omega must be positive"),
+    (lambda: robust_pid(POINTS, 1.0, 50.0, delta_margin=0.0), ValueError,
+     "^delta_margin must be positive"),
+    (lambda: sampled_pid(P_CHECK, N=0.0, dt=0.01), ValueError, "^N must be positive"),
+    (lambda: sampled_pid(P_CHECK, N=10.0, dt=0.0), ValueError, "^dt must be positive"),
+    (lambda: phase_crossover(LAG3, omega_max=-1.0), ValueError, "^omega_max must be positive"),
+    (lambda: sine_experiment(LAG3, 0.0, amplitude=1.0), ValueError, "^omega must be positive"),
+    (lambda: sine_experiment(LAG3, 1.0, amplitude=1.0, bias="0"), TypeError,
+     "^bias must be a real"),
+    (lambda: sine_experiment(LAG3, 1.0, amplitude=1.0, settle_periods=-1), ValueError,
+     "^settle_periods must be >= 0"),
+    (lambda: sine_experiment(LAG3, 1.0, amplitude=1.0, settle_periods=1.5), TypeError,
+     "^settle_periods must be an integer"),
+    (lambda: sine_experiment(LAG3, 1.0, amplitude=1.0, fit_periods=2.5), TypeError,
+     "^fit_periods must be an integer"),
+])
+def test_bad_arguments_are_named(call, exc, match):
+    with pytest.raises(exc, match=match):
+        call()
+
+
+# ----------------------------------------------------------------------------- robust_pid
+# Sec. 4 / eqs. (44)-(47): with |L_0| = 1, (43) reads R_G/|G_0| < |1 + L_0| = 2 sin(δ_0/2),
+# so δ_min = 2 arcsin(R_G/(2|G_0|)); no δ_0 works once R_G/|G_0| >= 2 = max |1 + L_0|.
+
+def _spread_points(rho, phase=-2.2):
+    """Two points whose mean G_0 = e^{j phase} and R_G/|G_0| = rho (exactly, up to rounding)."""
+    g0 = cmath.exp(1j * phase)
+    return [g0 * (1 + rho), g0 * (1 - rho)]
+
+
+@pytest.mark.parametrize("pm", [0.5, 89.5])
+def test_robust_pid_accepts_the_open_interval_of_phase_margins(pm):
+    r = robust_pid(_spread_points(1e-3), 1.0, pm)     # δ_min = 0.06°: δ_0 = φ_M
+    assert r.delta0 == pm and r.phase_margin == pm
+    assert math.degrees(cmath.phase(r.circles.L0)) == pytest.approx(-180.0 + pm, abs=1e-9)
+
+
+@pytest.mark.parametrize("pm", [0.0, 90.0, 90.5])
+def test_robust_pid_rejects_phase_margins_outside_0_90(pm):
+    with pytest.raises(ValueError, match="^phase_margin must lie in"):
+        robust_pid(_spread_points(1e-3), 1.0, pm)
+
+
+def test_robust_pid_spread_limit_is_two():
+    # points -1.5j and 0.5j: G_0 = -0.5j, R_G = 1, R_G/|G_0| = 2 exactly (binary fractions)
+    with pytest.raises(ValueError, match="spread too far"):
+        robust_pid([-1.5j, 0.5j], 1.0, 50.0)
+
+
+def test_delta_min_is_47_as_an_equality():
+    r = robust_pid(_spread_points(0.8), 1.0, 20.0)
+    rho = r.R_G / abs(r.nominal)
+    assert rho == pytest.approx(0.8, rel=1e-12)
+    # (47) with equality: cos δ_min = 1 - R_G²/(2|G_0|²); round-off only
+    assert math.cos(math.radians(r.delta_min)) == pytest.approx(1 - rho**2 / 2, rel=1e-12)
+    assert r.delta0 == r.delta_min + 1.0                    # default delta_margin = 1°
+
+
+def test_delta0_at_delta_min_is_moved_above_it():
+    # φ_M = δ_min exactly: (47) is strict, so δ_0 = δ_min + delta_margin, not φ_M
+    first = robust_pid(_spread_points(0.8), 1.0, 20.0)
+    r = robust_pid(_spread_points(0.8), 1.0, first.delta_min, delta_margin=2.0)
+    assert r.delta_min == first.delta_min
+    assert r.delta0 == r.delta_min + 2.0
+    assert r.circles.robust
+
+
+def test_robust_pid_refuses_delta0_of_90_degrees():
+    # δ_0 is a phase margin, held like φ_M to (0°, 90°) (docstring: δ_0 >= 90° is no design);
+    # δ_0 = δ_min + delta_margin = 90° exactly
+    first = robust_pid(_spread_points(0.3), 1.0, 5.0)
+    margin = 90.0 - first.delta_min
+    assert first.delta_min + margin == 90.0
+    with pytest.raises(ValueError, match="no admissible robust PID"):
+        robust_pid(_spread_points(0.3), 1.0, 5.0, delta_margin=margin)
+    # and just above: δ_min = 89.5°, δ_0 = 90.5°
+    rho = 2 * math.sin(math.radians(89.5 / 2))
+    with pytest.raises(ValueError, match="no admissible robust PID"):
+        robust_pid(_spread_points(rho), 1.0, 5.0)
+
+
+def test_robust_pid_names_delta0_when_g0_admits_no_pid():
+    # G_0 = 1 (arg 0): Θ_0 = -180° + δ_0 (37) lies outside (-90°, 90°), K_rob would be < 0;
+    # the message names the angle the design used, δ_0, not φ_M
+    with pytest.raises(ValueError, match=r"no admissible PID .* and delta0=50 deg"):
+        robust_pid([1 + 0.1j, 1 - 0.1j], 1.0, 50.0)
+
+
+def test_robust_pid_records_its_inputs():
+    r = robust_pid(POINTS, 1.7, 55.0, beta=6.0)
+    assert (r.omega, r.phase_margin, r.beta) == (1.7, 55.0, 6.0)
+    assert r.pid.Ti == pytest.approx(6.0 * r.pid.Td, rel=1e-12)              # eq. (36)
+    # the design really is (36)-(37) at omega = 1.7: L_0 on M_1 at -180° + δ_0
+    L0 = complex(r.pid.frequency_response(1.7)) * r.nominal
+    assert abs(L0) == pytest.approx(1.0, abs=1e-12)
+    assert math.degrees(cmath.phase(L0)) == pytest.approx(-180.0 + r.delta0, abs=1e-9)
+
+
+# ----------------------------------------------------------------------------- sine_experiment
+# Docstring: the plant starts in the steady state for the bias (switch SB in "2", Fig. 1),
+# u = u0 + U_0 sin(ω_n t) runs open loop for settle_periods + fit_periods periods (defaults
+# 4 and 6), and the last fit_periods whole periods are fitted.
+
+@pytest.mark.parametrize("plant, disturbance", [(LAG3, 0.0), (LAG3, 0.4), ("motor", 0.0),
+                                                ("motor", 0.3)])
+def test_sine_experiment_record_is_the_documented_open_loop_run(plant, disturbance):
+    plant = sinewave.motor_model("medium") if plant == "motor" else plant
+    omega, U0, u0 = 1.3, 0.8, 1.5
+    kw = dict(disturbance=disturbance) if disturbance else {}
+    ex = sine_experiment(plant, omega, amplitude=U0, bias=u0, **kw)
+    T = 2 * math.pi / omega
+    t, dt = ex.loop.t, ex.loop.dt
+    assert t[0] == 0.0 and t[-1] <= 10 * T < t[-1] + dt               # 4 + 6 periods
+    np.testing.assert_array_equal(ex.loop.u, u0 + U0 * np.sin(omega * t))  # u = r: open loop
+    assert ex.fit.periods == 6
+    assert ex.fit.start == pytest.approx(t[-1] + dt - 6 * T, abs=dt)   # last 6 whole periods
+    # steady start: y(0) = G(0) u0 + G_d(0) d, the DC gains of the two channels (exact solve)
+    gains = np.asarray(control.dcgain(control.ss(plant))).ravel()
+    y0 = gains[0] * u0 + (gains[1] * disturbance if gains.size == 2 else gains[0] * disturbance)
+    assert ex.loop.y[0] == pytest.approx(y0, rel=1e-12)
+    # the operating point is the fit's offset (transient and hold: 1e-3)
+    assert ex.fit.offset == pytest.approx(y0, abs=1e-3)
+    assert ex.omega == omega and ex.amplitude == U0
+
+
+def test_sine_experiment_defaults_are_zero_bias_and_disturbance():
+    ex = sine_experiment(sinewave.motor_model("medium"), 2.0, amplitude=1.0)
+    np.testing.assert_array_equal(ex.loop.u, np.sin(2.0 * ex.loop.t))
+    assert np.all(ex.loop.x[:, 0] == 0.0)                   # steady state of u0 = 0, d = 0
+    assert ex.fit.offset == pytest.approx(0.0, abs=1e-3)
+
+
+def test_sine_experiment_period_counts_at_their_lower_limits():
+    # settle_periods >= 0 and fit_periods >= 2 are allowed (docstring: fit_periods < 2 raises)
+    ex = sine_experiment(LAG3, 2.0, amplitude=1.0, settle_periods=0, fit_periods=2)
+    assert ex.fit.periods == 2
+    assert ex.loop.t[-1] <= 2 * math.pi < ex.loop.t[-1] + ex.loop.dt   # 0 + 2 periods of π
+    for bad in (1, 0, -3):
+        with pytest.raises(ValueError, match="too few periods"):
+            sine_experiment(LAG3, 2.0, amplitude=1.0, fit_periods=bad)
+
+
+# ----------------------------------------------------------------------------- phase_crossover
+# 1/(T s + 1)^3 has arg = -3 atan(ω T) = -π at ω_c = √3/T and |G(jω_c)| = 1/8 for every T;
+# brentq runs to xtol = 1e-14, rtol = 1e-13, i.e. better than 1e-12 relative down to
+# ω_c = 0.017 rad/s (the docstring's "exact critical point").
+
+def _lag3(T):
+    return control.tf([1], [T**3, 3 * T**2, 3 * T, 1])
+
+
+@pytest.mark.parametrize("T", [0.01, 1.0, 100.0])
+def test_phase_crossover_is_exact_on_every_time_scale(T):
+    pc = phase_crossover(_lag3(T))
+    assert pc.omega_c == pytest.approx(math.sqrt(3) / T, rel=1e-12)
+    assert pc.critical_gain == pytest.approx(8.0, rel=1e-12)
+
+
+def test_phase_crossover_default_band_is_1e_minus_3_to_1e4():
+    # crossovers just outside the documented default band [1e-3, 1e4] rad/s are not found
+    for omega_c in (0.9995e-3, 1.00005e4):
+        with pytest.raises(ValueError, match="no phase crossover"):
+            phase_crossover(_lag3(math.sqrt(3) / omega_c))
+
+
+def test_phase_crossover_at_the_lower_band_edge():
+    # the crossover between the first two grid points is still bracketed and found
+    pc = phase_crossover(LAG3, omega_min=math.sqrt(3) * 0.9999)
+    assert pc.omega_c == pytest.approx(math.sqrt(3), rel=1e-12)
+
+
+def test_phase_crossover_refuses_a_band_that_starts_past_it():
+    # at omega_min = 10 the phase is already -3 atan(10) = -253°: no -180° crossing in the band
+    with pytest.raises(ValueError, match="no phase crossover"):
+        phase_crossover(LAG3, omega_min=10.0)
+
+
+def test_phase_crossover_finds_a_narrow_first_crossing():
+    # a lightly damped pole pair at 10 rad/s ahead of a zero pair at 12 rad/s drags the phase
+    # of 1/(s+1) below -180° only between them (down to -240°): the first crossing, near
+    # 10.04 rad/s, lies in a band narrower than a coarse frequency grid's step
+    z = 0.02
+    G = control.tf([1 / 144, 2 * z / 12, 1], [1 / 100, 2 * z / 10, 1]) * control.tf([1], [1, 1])
+    pc = phase_crossover(G)
+    g = complex(G(1j * pc.omega_c))
+    assert cmath.phase(-g) == pytest.approx(0.0, abs=1e-9)           # arg G(jω_c) = -180°
+    assert pc.critical_gain == pytest.approx(1 / abs(g), rel=1e-12)
+    assert 10.0 < pc.omega_c < 10.1
+    # the first crossing: above -180° everywhere below ω_c (fine independent grid)
+    w = np.linspace(1e-3, pc.omega_c * (1 - 1e-9), 20001)
+    phase = np.unwrap(np.angle(np.asarray(G(1j * w)).ravel()))
+    assert np.all(phase > -math.pi)
+
+
+# ----------------------------------------------------------------------------- motor
+# speed_transfer_function is the (u -> y) channel of motor_model, default load "medium";
+# its DC gain is ka k kt / (R b + k^2) with b = b + z b_load (steady state of the model).
+
+def test_speed_transfer_function_is_the_control_channel_of_the_model():
+    G = sinewave.speed_transfer_function()
+    p, z = sinewave.MotorParameters(), sinewave.LOADS["medium"]
+    b = p.b + z * p.b_load
+    assert float(control.dcgain(G)) == pytest.approx(p.ka * p.k * p.kt / (p.R * b + p.k**2),
+                                                     rel=1e-12)
+    np.testing.assert_allclose(np.sort_complex(G.poles()),
+                               np.sort_complex(sinewave.motor_model("medium").poles()),
+                               rtol=1e-9)     # same four poles (tf conversion: round-off)
+
+
+def test_speed_transfer_function_uses_the_given_parameters():
+    p = sinewave.MotorParameters(ka=4.8)                        # twice the default amplifier
+    G = sinewave.speed_transfer_function("maximum", parameters=p)
+    b = p.b + p.b_load
+    assert float(control.dcgain(G)) == pytest.approx(p.ka * p.k * p.kt / (p.R * b + p.k**2),
+                                                     rel=1e-12)

@@ -199,8 +199,8 @@ def sine_experiment(plant, omega, *, amplitude, bias=0.0, disturbance=0.0, dt=0.
     amplitude = v.positive(amplitude, "amplitude", what="sine amplitude U_0")
     bias = v.real(bias, "bias", what="operating input u0")
     settle_periods = v.integer(settle_periods, "settle_periods", minimum=0)
-    fit_periods = v.integer(fit_periods, "fit_periods", minimum=1)
-    if fit_periods < 2:
+    fit_periods = v.integer(fit_periods, "fit_periods")
+    if fit_periods < 2:                                   # the one lower bound (fit_sine's)
         raise ValueError(f"too few periods for the sine fit: fit_periods must be >= 2, "
                          f"got {fit_periods}")
     sys, channel, u_ss = experiment_plant(plant, bias, disturbance)
