@@ -331,7 +331,8 @@ def simulate(controller, x0, phi0, *, y0=0.0, dock=DOCK_Y, max_steps=None, prune
     rows = np.arange(B)
     kb = np.maximum(k - 1, 0)
     y_before, y_after = X[rows, 1, kb], X[rows, 1, k]
-    with np.errstate(invalid="ignore", divide="ignore"):
+    # a run that did not dock may end with y_after = y_before (x / 0, never 0 / 0: y < dock)
+    with np.errstate(divide="ignore"):
         s = np.where(docked, (dock - y_before) / (y_after - y_before), np.nan)
     x_final = X[rows, 0, kb] + s * (X[rows, 0, k] - X[rows, 0, kb])
     phi_final = wrap_heading(X[rows, 2, kb] + s * (X[rows, 2, k] - X[rows, 2, kb]))

@@ -131,9 +131,7 @@ class PredictiveLayer:
     def _ingest(self, window):
         """Run the observer over the samples (y_j, u_j) not yet seen; u ends at k - 1."""
         y = np.atleast_2d(window.y)
-        u = np.atleast_2d(window.u)
-        if y.shape[0] != u.shape[0] and u.size == 0:
-            u = np.zeros((y.shape[0], 0))
+        u = np.atleast_2d(window.u)              # empty at k = 0, when there is nothing to ingest
         k = int(window.k)
         for j in range(self._next, k):
             iy, iu = y.shape[-1] - 1 - (k - j), u.shape[-1] - 1 - (k - 1 - j)
