@@ -290,3 +290,63 @@ def test_speed_transfer_function_uses_the_given_parameters():
     b = p.b + p.b_load
     assert float(control.dcgain(G)) == pytest.approx(p.ka * p.k * p.kt / (p.R * b + p.k**2),
                                                      rel=1e-12)
+
+
+# ----------------------------------------------------------------------------- relay
+# Åström & Hägglund (1984): the relay outputs u = u0 ± d, switches up when e = r - y rises
+# above ε and down when it falls below -ε, and holds inside the band. relay_experiment
+# documents its defaults: bias u0 = 0, t_final = 60 s, discard_cycles = 3.
+
+def _up_switches(u, bias):
+    return np.nonzero((u[1:] > bias) & (u[:-1] < bias))[0] + 1
+
+
+def test_relay_experiment_defaults_and_cycle_count():
+    r = sinewave.relay_experiment(LAG3, setpoint=0.0, amplitude=1.0)
+    u, t = np.asarray(r.loop.u), r.loop.t
+    assert t[-1] == pytest.approx(60.0, abs=1e-9) and r.loop.dt == 0.01
+    assert set(np.unique(u)) == {-1.0, 1.0}                 # u0 ± d around the default u0 = 0
+    ups = _up_switches(u, 0.0)
+    assert r.cycles == ups.size - 3 - 1                      # whole cycles after 3 discarded
+    assert r.period == pytest.approx((t[ups[-1]] - t[ups[3]]) / r.cycles, rel=1e-12)
+
+
+def test_relay_experiment_discards_the_cycles_it_is_told_to():
+    r = sinewave.relay_experiment(LAG3, setpoint=0.0, amplitude=1.0, discard_cycles=0,
+                                  t_final=20.0)
+    assert r.cycles == _up_switches(np.asarray(r.loop.u), 0.0).size - 1
+
+
+@pytest.mark.parametrize("bias, d, eps", [(0.0, 1.0, 0.0), (2.5, 0.5, 0.05)])
+def test_relay_output_is_bias_plus_or_minus_d(bias, d, eps):
+    # from the first sample on (the relay starts switched up, u = u0 + d)
+    r = sinewave.relay_experiment(LAG3, setpoint=bias + 0.02, amplitude=d, bias=bias,
+                                  hysteresis=eps, t_final=15.0, discard_cycles=0)
+    u = np.asarray(r.loop.u)
+    assert u[0] == bias + d
+    assert set(np.unique(u)) == {bias - d, bias + d}
+
+
+def test_relay_holds_inside_the_closed_hysteresis_band():
+    relay = sinewave.relay._Relay(amplitude=2.0, hysteresis=0.1, bias=1.0)
+    assert relay(0.0, 0.0) == 3.0                           # starts up: u0 + d
+    assert relay(0.0, 0.1) == 3.0                           # e = -ε: still inside, hold
+    assert relay(0.0, 0.1 + 1e-12) == -1.0                  # e < -ε: down, u0 - d
+    assert relay(0.0, -0.1) == -1.0                         # e = +ε: hold
+    assert relay(0.0, -0.1 - 1e-12) == 3.0                  # e > ε: up
+    relay.reset()
+    assert relay(0.0, 0.0) == 3.0
+
+
+# ----------------------------------------------------------------------------- sampled_pid
+# Docstring: C(z) as a discrete transfer function of sampling period h, for every PID,
+# including the pure P controller (no I, no D term).
+
+@pytest.mark.parametrize("pid", [PIDParameters(1.5, math.inf), PIDParameters(2.0, 4.0),
+                                 PIDParameters(1.5, math.inf, 0.3), PIDParameters(2.0, 4.0, 0.5)])
+def test_sampled_pid_is_discrete_with_period_h(pid):
+    C = sampled_pid(pid, N=10.0, dt=0.02)
+    assert C.dt == 0.02
+    z = np.exp(1j * 0.9 * 0.02)
+    assert complex(C(z)) == pytest.approx(complex(pid.frequency_response(0.9, N=10.0, dt=0.02)),
+                                          rel=1e-12)
