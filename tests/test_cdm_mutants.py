@@ -1,4 +1,4 @@
-"""CDM stability tests at the boundaries a mutation audit found untested (issue 15).
+"""CDM tests at the boundaries a mutation audit found untested (issue 15).
 
 Reference values (derivations):
 
@@ -14,11 +14,29 @@ polynomial                  verdict and why
                             row, so not Hurwitz; the first two rows alone look stable
 [1, 2, 3, 4, -1]            the same with n = 4 (last row a_0 = -1)
 ==========================  ====================================================================
+
+Loop analysis (closed forms, derived in the comments of each test): the margins of
+e^{-0.3 s}/(s (s+1)); the final values of the paper design's disturbance responses
+(final-value theorem on y/z = N A / P, Fig. 1 and eq. 7); the Fig. 6 variations
+D'(s) = D(s) +- 0.1 s^i.
 """
 
+import control
+import numpy as np
 import pytest
+from scipy import optimize
 
+from twostage import cdm
 from twostage.cdm import routh_hurwitz, stability_conditions
+from twostage.pid import DiscretePID
+
+PAPER_G = control.tf([1.0], [1.0, 0.2, 1.0])                       # paper eq. (11)
+LB600 = control.tf([1.7], [64.5, 1.0])                             # Obstawski eq. (5), no delay
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return cdm.design(PAPER_G, settling_time=4.0, disturbance="step")   # paper Sec. 3
 
 
 def test_lipatov_sokolov_instability_bound_is_inclusive():
@@ -49,3 +67,261 @@ def test_marginal_polynomial_is_not_reported_stable():
     report = stability_conditions([1.0, 1.0, 1.0, 1.0])
     assert not report.hurwitz
     assert not report.stable
+
+
+# --- analysis: loop margins against closed forms ------------------------------------------
+# L(s) = e^{-0.3 s} / (s (s + 1)): |L(j w)| = 1 / (w sqrt(1 + w^2)) = 1 at w_c^2 = (sqrt 5 - 1)/2;
+# phase -90 deg - atan w - 0.3 w, so PM = 90 deg - atan w_c - 0.3 w_c and the phase crossover
+# solves atan w + 0.3 w = pi/2, GM = w_180 sqrt(1 + w_180^2). Tolerances: the default grid has
+# 40000 log-spaced points on 1e-4..1e3 (spacing 4e-4 relative) and the margins are linear
+# interpolations between two nodes, so their error is O(spacing^2) ~ 2e-7; one node off
+# (an index slip) is an error of ~4e-4.
+MARGIN_DELAY = 0.3
+W_C = float(np.sqrt((np.sqrt(5.0) - 1.0) / 2.0))
+PM = float(90.0 - np.rad2deg(np.arctan(W_C) + MARGIN_DELAY * W_C))
+W_180 = float(optimize.brentq(lambda w: np.arctan(w) + MARGIN_DELAY * w - np.pi / 2, 1e-3, 10.0,
+                              xtol=1e-15))
+GM = float(W_180 * np.sqrt(1.0 + W_180**2))
+INTEGRATOR = control.tf([1.0], [1.0, 0.0])
+LAG = control.tf([1.0], [1.0, 1.0])
+
+
+def _loop(w, delay):
+    return np.exp(-1j * w * delay) / (1j * w * (1j * w + 1.0))
+
+
+def test_loop_margins_match_the_closed_forms():
+    m = cdm.loop_margins(INTEGRATOR, LAG, delay=MARGIN_DELAY)
+    assert m.crossover == pytest.approx(W_C, rel=1e-6)
+    assert m.phase_margin == pytest.approx(PM, abs=1e-4)
+    assert m.gain_margin == pytest.approx(GM, rel=1e-6)
+    assert m.delay_margin == pytest.approx(np.deg2rad(PM) / W_C, rel=1e-6)   # PM / w_c
+    # M_s = max 1/|1 + L|: the true maximum by a bounded scalar search on the closed form
+    best = optimize.minimize_scalar(lambda w: abs(1.0 + _loop(w, MARGIN_DELAY)), bounds=(0.3, 3.0),
+                                    method="bounded", options={"xatol": 1e-12})
+    assert m.peak_sensitivity == pytest.approx(1.0 / best.fun, rel=1e-5)
+    assert m.rhp_roots == 0 and m.stable
+
+
+def test_loop_margins_default_delay_is_zero():
+    # without a delay the phase -90 - atan w never reaches -180 deg: GM = inf (docstring),
+    # PM = 90 deg - atan w_c
+    m = cdm.loop_margins(INTEGRATOR, LAG)
+    assert m.gain_margin == np.inf
+    assert m.crossover == pytest.approx(W_C, rel=1e-6)
+    assert m.phase_margin == pytest.approx(90.0 - np.rad2deg(np.arctan(W_C)), abs=1e-4)
+
+
+def test_loop_margins_on_exact_grid_nodes():
+    # L = 1/(s (s+1)^2) at w = 1 is -1/2 exactly: the phase reaches -180 deg on a node, and
+    # GM = 2 exactly; L = 1/s has |L(j 1)| = 1 exactly: the crossover is that node
+    m = cdm.loop_margins(INTEGRATOR, control.tf([1.0], [1.0, 2.0, 1.0]), omega=[0.5, 1.0, 2.0])
+    assert m.gain_margin == 2.0
+    m = cdm.loop_margins(INTEGRATOR, control.tf([1.0], [1.0]), omega=[0.5, 1.0, 2.0])
+    assert m.crossover == 1.0 and m.phase_margin == 90.0
+
+
+def test_loop_margins_custom_grid_is_used():
+    # a grid entirely below the crossover (|L| > 1 on it) has no gain crossover
+    m = cdm.loop_margins(INTEGRATOR, LAG, delay=MARGIN_DELAY, omega=np.linspace(0.1, 0.5, 50))
+    assert np.isnan(m.crossover) and m.phase_margin == np.inf and m.delay_margin == np.inf
+    with pytest.raises(ValueError, match="omega must be one-dimensional"):
+        cdm.loop_margins(INTEGRATOR, LAG, omega=[[0.1, 1.0]])
+
+
+@pytest.mark.parametrize("delay, positive", [(1.14, True), (1.25, False)])
+def test_delay_margin_is_zero_without_phase_margin(delay, positive):
+    # PM = 90 deg - atan w_c - delay w_c: 0.48 deg at delay 1.14 s (delay margin PM / w_c > 0),
+    # -4.5 deg at 1.25 s (unstable: no delay margin left, reported as 0)
+    m = cdm.loop_margins(INTEGRATOR, LAG, delay=delay)
+    pm = 90.0 - np.rad2deg(np.arctan(W_C) + delay * W_C)
+    assert m.phase_margin == pytest.approx(pm, abs=1e-4)
+    if positive:
+        assert 0.0 < pm < 1.0
+        assert m.delay_margin == pytest.approx(np.deg2rad(pm) / W_C, rel=1e-4)
+    else:
+        assert pm < 0.0 and m.delay_margin == 0.0 and not m.stable
+
+
+def test_rhp_roots_default_delay_and_s0_checks():
+    # 4/(s (s+1)) is stable without delay; a 1 s delay destabilises it (PM = 90 - atan 1.86
+    # - 1.86 rad < 0): the default must be "no delay"
+    four = control.tf([4.0], [1.0, 0.0])
+    assert cdm.closed_loop_rhp_roots(four, LAG) == 0
+    assert cdm.closed_loop_rhp_roots(four, LAG, delay=1.0) == 2
+    # Q = a + b with a = s + 1, b = 1: Q(0) = 2, not a root at s = 0 (a - b would be)
+    assert cdm.closed_loop_rhp_roots(control.tf([1.0], [1.0]), LAG) == 0
+    with pytest.raises(ValueError, match="delay must be non-negative"):
+        cdm.closed_loop_rhp_roots(four, LAG, delay=-1.0)
+    # Q(0) = 0 with larger coefficients in b than in a: a = s^2 + s + 1, b = 5 s - 1
+    with pytest.raises(ValueError, match="root at s = 0"):
+        cdm.closed_loop_rhp_roots(control.tf([5.0, -1.0], [1.0]),
+                                  control.tf([1.0], [1.0, 1.0, 1.0]))
+    # Q(0) = 1e-13 against coefficients ~1e6: a root at s = 0 to working precision
+    with pytest.raises(ValueError, match="root at s = 0"):
+        cdm.closed_loop_rhp_roots(control.tf([-1.0], [1.0]),
+                                  control.tf([1.0], [1e6, 1.0 + 1e-13]))
+
+
+# --- analysis: responses -------------------------------------------------------------------
+
+def test_square_wave_levels_and_symmetry():
+    # +amplitude on [0, T/2), -amplitude on [T/2, T) (Simulink's square wave): over one
+    # period on a uniform grid the wave has zero mean
+    t = np.arange(0.0, 60.0, 1.0)
+    w = cdm.square_wave(t)                                          # defaults: 1, 60 s
+    assert set(w.tolist()) == {1.0, -1.0} and w.mean() == 0.0
+    assert w[0] == 1.0 and w[29] == 1.0 and w[30] == -1.0 and w[59] == -1.0
+    np.testing.assert_array_equal(cdm.square_wave(t + 60.0), w)      # period 60 s
+    np.testing.assert_array_equal(cdm.square_wave(t, amplitude=2.5, period=30.0)[:30],
+                                  np.where(t[:30] < 15.0, 2.5, -2.5))
+    with pytest.raises(TypeError, match="amplitude must be a real number"):
+        cdm.square_wave(t, amplitude="1")
+
+
+def test_tracking_response_defaults_are_the_paper_fig4(paper):
+    # Fig. 4: square wave of amplitude 1 and period 60 s over 200 s; output grid 0.05 s
+    r = cdm.tracking_response(paper)
+    assert r.t[0] == 0.0 and r.t[-1] == pytest.approx(200.0) and r.t.size == 4001
+    np.testing.assert_allclose(np.diff(r.t), 0.05, rtol=1e-9)
+    np.testing.assert_array_equal(r.r, cdm.square_wave(r.t, amplitude=1.0, period=60.0))
+    np.testing.assert_array_equal(r.z, 0.0)
+    # unit DC gain (eq. 8): the output sits on the reference before each switch
+    k = np.searchsorted(r.t, 29.9)
+    assert r.y[k] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_step_response_defaults(paper):
+    r = cdm.step_response(paper)
+    assert r.t[-1] == pytest.approx(6.0 * paper.tau) and r.t.size == 600   # 6 tau, n = 600
+    np.testing.assert_array_equal(r.r, 1.0)
+    # steady state: y -> F N(0)/P(0) = 1, u -> F D(0)/P(0) = 1 (paper plant D(0) = N(0))
+    r = cdm.step_response(paper, t_final=40.0, n=50)
+    assert r.t.size == 50
+    assert r.y[-1] == pytest.approx(1.0, abs=1e-6) and r.u[-1] == pytest.approx(1.0, abs=1e-6)
+    with pytest.raises(ValueError, match="n must be >= 2"):
+        cdm.step_response(paper, n=1)
+
+
+def test_disturbance_signals_and_defaults(paper):
+    r = cdm.disturbance_response(paper)                              # kind "step"
+    assert r.t[0] == 0.0 and r.t[-1] == pytest.approx(8.0 * paper.tau) and r.t.size == 800
+    np.testing.assert_array_equal(r.z, 1.0)
+    np.testing.assert_array_equal(r.r, 0.0)
+    r = cdm.disturbance_response(paper, "ramp", t_final=10.0, n=11)
+    np.testing.assert_array_equal(r.z, r.t)
+    r = cdm.disturbance_response(paper, "impulse", t_final=10.0, n=11)
+    assert r.z[0] * (r.t[1] - r.t[0]) == pytest.approx(1.0)           # unit area
+    np.testing.assert_array_equal(r.z[1:], 0.0)
+    r = cdm.disturbance_response(paper, "sinusoid", t_final=10.0, n=11)   # omega = 1
+    np.testing.assert_allclose(r.z, np.sin(r.t), rtol=0, atol=1e-15)
+    r = cdm.disturbance_response(paper, "sinusoid", t_final=10.0, n=11, omega=0.5)
+    np.testing.assert_allclose(r.z, np.sin(0.5 * r.t), rtol=0, atol=1e-15)
+    with pytest.raises(ValueError, match="t_final must be positive"):
+        cdm.disturbance_response(paper, t_final=-1.0)
+
+
+def test_disturbance_rejection_final_values(paper):
+    """Final values at the plant input disturbance, y/z = N A / P (Fig. 1, eq. 7).
+
+    l0 = 0 (Tab. 1, step): a step z gives y -> 0 and u -> -1 (the controller cancels z);
+    a ramp z gives y -> N(0) l1 / P(0) = l1 (final-value theorem); an impulse leaves
+    integral y dt = (N A / P)(0) = 0; a sinusoid settles to amplitude |N A / P (j w)|.
+    Tolerances: 1e-6 where the transient has decayed (t_final >= 25 tau); 1e-4 of the
+    amplitude for the sampled peak (dt = 0.0125 s: peak error <= 1 - cos(dt/2) = 2e-5).
+    """
+    r = cdm.disturbance_response(paper, "step", t_final=40.0)
+    assert abs(r.y[-1]) < 1e-6 and r.u[-1] == pytest.approx(-1.0, abs=1e-6)
+    assert np.max(np.abs(r.y)) > 0.05                                # it did act
+    r = cdm.disturbance_response(paper, "ramp", t_final=60.0)
+    assert r.y[-1] == pytest.approx(paper.l[1] * paper.N[-1] / paper.P[-1], rel=1e-6)
+    r = cdm.disturbance_response(paper, "impulse", t_final=40.0, n=4000)
+    assert abs(np.trapezoid(r.y, r.t)) < 1e-6 and np.max(np.abs(r.y)) > 0.05
+    r = cdm.disturbance_response(paper, "sinusoid", t_final=200.0, n=16000)
+    H = control.tf(np.polymul(paper.N, paper.A), paper.P)
+    assert np.max(np.abs(r.y[-4000:])) == pytest.approx(abs(H(1j)), rel=1e-4)
+
+
+def test_plant_variations_order_and_polynomials(paper):
+    # Fig. 6: d_0 - delta, d_0 + delta, d_1 - delta, ... (docstring); default delta 0.1,
+    # 20 s, 800 samples
+    var = cdm.plant_variations(paper)
+    assert [(pv.i, pv.delta) for pv in var] == [(0, -0.1), (0, 0.1), (1, -0.1), (1, 0.1),
+                                                (2, -0.1), (2, 0.1)]
+    for pv in var:
+        D = paper.D.copy()
+        D[-1 - pv.i] += pv.delta                                     # d_i multiplies s^i
+        np.testing.assert_allclose(pv.D, D, rtol=0, atol=1e-15)
+        P = np.polyadd(np.polymul(D, paper.A), np.polymul(paper.N, paper.B))
+        np.testing.assert_allclose(pv.P, P, rtol=0, atol=1e-14)
+        assert pv.stable == cdm.routh_hurwitz(P)
+        resp = pv.response
+        assert resp.t[-1] == pytest.approx(20.0) and resp.t.size == 800
+        np.testing.assert_array_equal(resp.r, 1.0)
+        np.testing.assert_array_equal(resp.z, 0.0)
+        # final values of a unit step: y -> F N(0)/P(0), u -> F D(0)/P(0)
+        assert resp.y[-1] == pytest.approx(paper.F[0] * paper.N[-1] / P[-1], abs=2e-3)
+        assert resp.u[-1] == pytest.approx(paper.F[0] * D[-1] / P[-1], abs=2e-3)
+    # the d_0 variation changes u(inf) = D(0) F / P(0): 0.9 and 1.1 (P(0) = k0 n0 is fixed)
+    assert var[0].response.u[-1] == pytest.approx(0.9, abs=2e-3)
+    assert var[1].response.u[-1] == pytest.approx(1.1, abs=2e-3)
+    assert var[0].label == "d0 - 0.1" and var[1].label == "d0 + 0.1"
+    with pytest.raises(ValueError, match="t_final must be positive"):
+        cdm.plant_variations(paper, t_final=0.0)
+
+
+def test_coefficient_variation_ranges_passes_options(paper):
+    ranges = cdm.coefficient_variation_ranges(paper.P, k_max=2.0)
+    # a_4 may grow 3.2x (test_cdm): with the scan stopped at 2x it is reported as inf
+    assert ranges.shape == (5, 2) and ranges[4, 1] == np.inf
+    with pytest.raises(ValueError, match="p must be one-dimensional"):
+        cdm.coefficient_variation_ranges([[1.0, 2.0, 1.0]])
+
+
+# --- analysis: exact-delay loop comparison -------------------------------------------------
+
+def _pi_loops(load_time=2.0, **kwargs):
+    # PI (K = 1.5, Ti = 1 s) on 1/(s+1) with a 0.5 s delay; overshoots ~30 %
+    pi = DiscretePID(1.5, 1.0, dt=0.1)
+    return cdm.delay_loop_comparison(LAG, 0.5, {"PI": (pi, control.tf([1.5, 1.5], [1.0, 0.0]))},
+                                     load_time=load_time, **kwargs)[0]
+
+
+def test_delay_loop_comparison_defaults_and_load():
+    r = _pi_loops(load_time=200.0)                                  # t_final 400 s, load -0.5
+    t, d = r.run.t, r.run.d
+    assert t[-1] == pytest.approx(400.0) and r.run.dt == 0.1
+    np.testing.assert_array_equal(d[t < 200.0 - 1e-9], 0.0)
+    np.testing.assert_array_equal(d[t >= 200.0 - 1e-9], -0.5)        # from t = load_time on
+    r2 = cdm.delay_loop_comparison(LAG, 0.5, {"PI": (DiscretePID(1.5, 1.0, dt=0.1),
+                                                     control.tf([1.5, 1.5], [1.0, 0.0]))})[0]
+    np.testing.assert_array_equal(r2.run.d, d)                      # load_time 200 s default
+
+
+def test_delay_loop_comparison_figures_of_merit():
+    r = _pi_loops(load_time=20.0, t_final=40.0)
+    t, y = r.run.t, r.run.y
+    before = t < 20.0 - 1e-9
+    e = np.abs(1.0 - y)
+    assert r.overshoot == pytest.approx(100.0 * (np.max(y[before]) - 1.0), rel=1e-12)
+    assert r.overshoot > 10.0
+    # left-rectangle integrals of |e| over [0, load_time) and [load_time, t_final]
+    assert r.iae_setpoint == pytest.approx(np.sum(e[:200]) * 0.1, rel=1e-12)
+    assert r.iae_load == pytest.approx(np.sum(e[200:]) * 0.1, rel=1e-12)
+    assert r.iae_load > 0.1                                           # the load acted
+    # settling time: |y - 1| <= 2 % from it until the load step, not at the sample before
+    ts = r.settling_time
+    k = int(np.searchsorted(t, ts - 1e-9))
+    assert np.all(e[k:200] <= 0.02) and e[k - 1] > 0.02
+    assert r.peak_u == pytest.approx(np.max(np.abs(r.run.u)))
+
+
+def test_pade_check_defaults():
+    m = cdm.pade_model(LB600, 6.0, order=2)
+    d = cdm.design(m.model, tau=20.0)
+    c = cdm.pade_check(m, d)                                        # dt 0.1 s, 10 tau
+    ref = cdm.pade_check(m, d, dt=0.1, t_final=200.0)
+    assert c.max_deviation == ref.max_deviation and c.order == 2
+    assert c.valid_up_to == m.valid_up_to(np.deg2rad(5.0))          # the 5-degree band
+    bad = cdm.pade_check(m, cdm.design(m.model, tau=15.0))          # unstable, exact delay
+    assert not bad.exact_stable and bad.max_deviation == np.inf and not bad.ok
