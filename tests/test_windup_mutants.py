@@ -543,21 +543,27 @@ def test_layer_correction_is_eq8_of_its_prediction_under_the_reading():
         assert np.any(other.active != c.active)
 
 
-def test_layer_correction_is_clipped_to_a_reachable_setpoint():
+@pytest.mark.parametrize(("u_limits", "want"), [
     # constant measured d = -3 and +4: u_p = 0.5 + 3 = 3.5 and 0.5 - 4 = -3.5, so eq. (8)
-    # asks for K_p * (+-2.5) = +-5; at rest y = K_p u, so only y_zad + dr in
-    # [K_p u_min, K_p u_max] = [-2, 2] is reachable: dr = 1 and -3
+    # asks for K_p * delta_u; at rest y = K_p u, so only y_zad + dr in
+    # [K_p u_min, K_p u_max] is reachable
+    ((-1.0, 1.0), [1.0, -3.0]),          # asks +-5, reachable [-2, 2] - 1
+    ((-0.5, 1.5), [2.0, -2.0]),          # asks +4 and -6, reachable [-1, 3] - 1
+])
+def test_layer_correction_is_clipped_to_a_reachable_setpoint(u_limits, want):
     d = np.vstack([np.full(41, -3.0), np.full(41, 4.0)])
-    layer = _layer(every=2, estimate="measured", disturbance=d, warmup=5)
+    layer = _layer(every=2, estimate="measured", disturbance=d, warmup=5, u_limits=u_limits)
     out = _drive(layer, np.ones((2, 41)), np.zeros((2, 41)), 2)
-    np.testing.assert_allclose(out[-1], [1.0, -3.0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out[-1], want, rtol=0, atol=1e-12)
     assert isinstance(out[-1], np.ndarray) and out[-1].shape == (2,)
     tr = layer.trace()
-    np.testing.assert_allclose(tr.delta_u[:, -1], [2.5, -2.5], atol=1e-12)
+    np.testing.assert_allclose(tr.delta_u[:, -1], [3.5 - u_limits[1], -3.5 - u_limits[0]],
+                               atol=1e-12)
     # one member (1-D window): the layer returns a float
-    single = _layer(every=2, estimate="measured", disturbance=d[0], warmup=5)
+    single = _layer(every=2, estimate="measured", disturbance=d[0], warmup=5,
+                    u_limits=u_limits)
     one = _drive(single, np.ones(41), np.zeros(41), 2)
-    assert type(one[-1]) is float and one[-1] == pytest.approx(1.0, abs=1e-12)
+    assert type(one[-1]) is float and one[-1] == pytest.approx(want[0], abs=1e-12)
 
 
 def test_layer_window_too_short_is_refused():

@@ -385,11 +385,15 @@ class DisturbanceObserver:
         return d_hat
 
 
-def estimate_disturbance(y, u, plant, *, dt, q=1e-3, r=1e-6, u0=None):
-    """Run :class:`DisturbanceObserver` over logged arrays y, u of shape (n,) or (B, n)."""
+def estimate_disturbance(y, u, plant, *, dt, q=1e-3, r=1e-6):
+    """Run :class:`DisturbanceObserver` over logged arrays y, u of shape (n,) or (B, n).
+
+    The filter starts at rest under the total input y(0) / K_p, so its first estimate is
+    d(0|0) = y(0) / K_p - u(0), the static model (7) at the first sample.
+    """
     y2, u2 = np.atleast_2d(np.asarray(y, float)), np.atleast_2d(np.asarray(u, float))
     obs = DisturbanceObserver(plant, dt=dt, q=q, r=r)
-    start = y2[:, 0] / plant.gain if u0 is None else u0
+    start = y2[:, 0] / plant.gain
     obs.reset(y2.shape[0])
     obs.z[:, :-1] = np.outer(start, plant.steady_state(1.0))
     obs.z[:, -1] = start - u2[:, 0]
