@@ -717,7 +717,7 @@ def _run(plant, controller, t, dt, X, R, D, noise, channel, u_limits, n_delay, u
         if not np.isfinite(V).all() and (bad := ~np.isfinite(V).all(axis=1) & active).any():
             who = "" if single else f" for members {np.flatnonzero(bad)[:10].tolist()}"
             raise FloatingPointError(f"controller returned a non-finite value {vk!r}{who} "
-                                     f"at t={t[k]!r}")
+                                     f"at t={float(t[k])!r}")
         U = V if u_limits is None else np.minimum(np.maximum(V, u_limits[0]), u_limits[1])
         if track is not None:
             if single:
@@ -765,10 +765,13 @@ def _run(plant, controller, t, dt, X, R, D, noise, channel, u_limits, n_delay, u
                                  f"shape {X[idx].shape}: rhs / step must be batched (see "
                                  f"twostage.symbolic)")
             X[idx] = X_new
-        if not np.isfinite(X).all() and not np.isfinite(X[active]).all():
+        # stopped members are frozen at a state that passed this check: X is finite
+        # exactly when its active rows are
+        if not np.isfinite(X).all():
             who = "" if single else (" for members "
                                      f"{np.flatnonzero(~np.all(np.isfinite(X), 1)).tolist()[:10]}")
-            raise FloatingPointError(f"plant state became non-finite{who} at t={t[k] + dt!r}")
+            raise FloatingPointError(f"plant state became non-finite{who} "
+                                     f"at t={float(t[k] + dt)!r}")
     rec = {key: np.ascontiguousarray(arr.transpose(1, 2, 0)) for key, arr in rec.items()}
     return {**rec, "stop_step": stop_step, "reason": reason,
             "reason_set": np.array([s != "" for s in reason], dtype=bool)}
