@@ -6,7 +6,8 @@
 * The full results table (nominal, noise, two mismatches) in wall time.
 * The documented tuning searches (the chapter's grids), with their result: the rows
   report the worst settling ratio t_s / T* found, against the book's 1.25 target, and
-  the two-stage controller's speed-up over the fair linear baseline (target >= 20 %).
+  the two-stage controller's speed-up over the fair linear baseline (target >= 20 %),
+  beside the largest speed-up that any controller could reach (the settling-time bound).
 
 Wall times are best-of on a shared machine (time.perf_counter).
 """
@@ -42,9 +43,9 @@ def main(repeat=5):
                  "ratio": first / TARGET_SOLVE})
     t0 = time.perf_counter()
     nominal = studies.results_table()
-    for kw in ({"noise_std": 0.005}, {"mismatch": 1.2}, {"mismatch": 0.8}):
+    for kw in ({"noise_std": 0.005}, {"mismatch": 1.2}, {"mismatch": 0.8}, {"load": 0.05}):
         studies.results_table(**kw)
-    rows.append({"name": "results table, 4 conditions", "value": time.perf_counter() - t0,
+    rows.append({"name": "results table, 5 conditions", "value": time.perf_counter() - t0,
                  "unit": "s", "target": 60.0, "baseline": float("nan"), "ratio": float("nan")})
     t0 = time.perf_counter()
     fair = search.search_pd(*search.FAIR_PD_GRID, activity_max=0.5)
@@ -57,13 +58,17 @@ def main(repeat=5):
         rows.append({"name": f"worst t_s/T*, {label}: {res.best}", "value": res.worst_ratio,
                      "unit": "T*", "target": 1.25, "baseline": fair.worst_ratio,
                      "ratio": res.worst_ratio / fair.worst_ratio})
-    two_rows = studies.select(nominal, "two-stage")
-    fair_rows = studies.select(nominal, "fair linear (saturated PD)")
+    speed = studies.speedup_table(nominal)
     for X in servo.STEP_SIZES:
-        speedup = 1 - two_rows.loc[X, "settling time"] / fair_rows.loc[X, "settling time"]
+        speedup = speed.loc[X, "speed-up (%)"]
         rows.append({"name": f"two-stage speed-up over fair linear, X = {X:g}",
-                     "value": 100 * speedup, "unit": "%", "target": 20.0,
-                     "baseline": fair_rows.loc[X, "settling time"], "ratio": speedup / 0.20})
+                     "value": speedup, "unit": "%", "target": 20.0,
+                     "baseline": speed.loc[X, "fair linear (saturated PD): t_s"],
+                     "ratio": speedup / 20.0})
+        rows.append({"name": f"  largest possible for any |u| <= 1 (bound), X = {X:g}",
+                     "value": speed.loc[X, "largest possible (%)"], "unit": "%",
+                     "target": 20.0, "baseline": speed.loc[X, "bound: t_s"],
+                     "ratio": speed.loc[X, "largest possible (%)"] / 20.0})
     return rows
 
 

@@ -85,8 +85,9 @@ def test_summary_table_is_the_results_table_pivoted(nominal):
     assert list(summary.index) == list(studies.CONTROLLERS)
     two = _rows(nominal, "two-stage")
     for X in studies.STEP_SIZES:
-        assert summary.loc["two-stage", f"t_s / T*, X = {X:g}"] == two.loc[X, "ratio to T*"]
-    assert summary.loc["two-stage", "max overshoot (%)"] == two["overshoot (%)"].max()
+        assert summary.loc["two-stage", ("t_s / T*", f"X = {X:g}")] == two.loc[X, "ratio to T*"]
+    assert summary.loc["two-stage", ("largest over X", "overshoot (%)")] == \
+        two["overshoot (%)"].max()
 
 
 def test_two_stage_has_zero_steady_state_error():

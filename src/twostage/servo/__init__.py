@@ -9,7 +9,9 @@ A CasADi minimum-time solution (:func:`minimum_time`) gives the physical limit.
 Public API
 ----------
 minimum_time(x0, y0=0.0, ...)        CasADi + IPOPT, free final time (frozen result)
-step_response(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, ...)
+settling_time_bound(X, *, band=0.02) no controller |u| <= 1 settles sooner (analytic);
+minimum_settling_time(X, ...)        its CasADi twin (optimal)
+step_response(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, load=0.0, ...)
 two_stage_controller(*, h=0.05)      the chapter's tuned two-stage controller
 linear_controller(kind="fair")       the fair linear baseline (or "high-gain")
 model: servo_rhs, servo_plant, switching_curve, phase_trajectory,
@@ -17,7 +19,7 @@ model: servo_rhs, servo_plant, switching_curve, phase_trajectory,
 method: TimeOptimalLaw, SaturatedPD, PDI, TwoStageController, TwoStageGains,
         supervisor_rules, servo_supervisor
 studies: ideal_response, step_responses, chattering_study, results_table,
-         convergence_table (see :mod:`twostage.servo.studies`)
+         summary_table, speedup_table, convergence_table (see :mod:`twostage.servo.studies`)
 search: search_pd, search_two_stage (the documented tuning searches)
 figures: phase_plane, plot_responses, sampling_figure (the static explorer's function)
 """
@@ -43,10 +45,16 @@ from .model import (  # noqa: F401
     phase_trajectory,
     servo_plant,
     servo_rhs,
+    settling_time_bound,
     switching_curve,
     switching_function,
 )
-from .optimal import MinimumTimeError, MinimumTimeResult, minimum_time  # noqa: F401
+from .optimal import (  # noqa: F401
+    MinimumTimeError,
+    MinimumTimeResult,
+    minimum_settling_time,
+    minimum_time,
+)
 from .studies import (  # noqa: F401
     STEP_SIZES,
     IdealResponse,

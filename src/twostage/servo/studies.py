@@ -464,16 +464,16 @@ def summary_table(table):
     Returns
     -------
     pandas.DataFrame
-        Index: controller (the table's order). Columns: "t_s / T*, X = ..." for every
-        X, then the largest overshoot (%), steady-state error (%) and activity at rest
-        over the moves.
+        Index: controller (the table's order). Columns (two levels): ("t_s / T*",
+        "X = ...") for every X, then ("largest over X", name) for the overshoot (%),
+        the steady-state error (%) and the activity at rest.
     """
     order = [c for c in CONTROLLERS if c in set(table["controller"])]
     ratio = table.pivot(index="controller", columns="X", values="ratio to T*").loc[order]
-    ratio.columns = [f"t_s / T*, X = {x:g}" for x in ratio.columns]
+    ratio.columns = pd.MultiIndex.from_tuples([("t_s / T*", f"X = {x:g}") for x in ratio.columns])
     worst = table.groupby("controller")[["overshoot (%)", "steady-state error (%)",
                                          "activity at rest"]].max().loc[order]
-    worst.columns = ["max overshoot (%)", "max steady-state error (%)", "max activity at rest"]
+    worst.columns = pd.MultiIndex.from_tuples([("largest over X", c) for c in worst.columns])
     return ratio.join(worst)
 
 

@@ -162,5 +162,5 @@ class SamplingExercise(_Exercise):
         """Rerun the chosen controller at the chosen h."""
         h = float(self.h.value)
         ctrl = servo.studies.chapter_controllers(h)[self.controller.value]
-        run = servo.step_response(ctrl, self.X.value, h=h)
+        run = servo.step_response(ctrl, self.X.value, h=h, t_final=10.0)   # as the explorer
         self._show({self.controller.value: run}, f"h = {h:.3f}, X = {self.X.value:g}")
