@@ -189,6 +189,9 @@ def test_tracking_response_defaults_are_the_paper_fig4(paper):
     # unit DC gain (eq. 8): the output sits on the reference before each switch
     k = np.searchsorted(r.t, 29.9)
     assert r.y[k] == pytest.approx(1.0, abs=1e-3)
+    r = cdm.tracking_response(paper, amplitude=2.0, period=20.0, t_final=40.0)
+    np.testing.assert_array_equal(r.r, cdm.square_wave(r.t, amplitude=2.0, period=20.0))
+    assert r.y[np.searchsorted(r.t, 19.9)] == pytest.approx(-2.0, abs=2e-3)
 
 
 def test_step_response_defaults(paper):
@@ -199,6 +202,8 @@ def test_step_response_defaults(paper):
     r = cdm.step_response(paper, t_final=40.0, n=50)
     assert r.t.size == 50
     assert r.y[-1] == pytest.approx(1.0, abs=1e-6) and r.u[-1] == pytest.approx(1.0, abs=1e-6)
+    np.testing.assert_array_equal(r.z, 0.0)
+    assert cdm.step_response(paper, n=2).t.tolist() == [0.0, 6.0 * paper.tau]
     with pytest.raises(ValueError, match="n must be >= 2"):
         cdm.step_response(paper, n=1)
 
@@ -325,3 +330,139 @@ def test_pade_check_defaults():
     assert c.valid_up_to == m.valid_up_to(np.deg2rad(5.0))          # the 5-degree band
     bad = cdm.pade_check(m, cdm.design(m.model, tau=15.0))          # unstable, exact delay
     assert not bad.exact_stable and bad.max_deviation == np.inf and not bad.ok
+
+
+# --- stability report: the first-order path and the coefficient rules ---------------------
+
+@pytest.mark.parametrize("p", [[2.0, 4.0], [-2.0, -4.0], [0.0, 2.0, 4.0]])
+def test_first_order_report(p):
+    # 2 s + 4: root -2; tau = a_1/a_0 = 0.5 s. A negative leading coefficient flips all
+    # signs, leading zeros are dropped (docstring), so all three are the same polynomial
+    r = stability_conditions(p)
+    np.testing.assert_array_equal(r.p, [2.0, 4.0])
+    assert r.hurwitz and r.stable and r.sufficient_stable and not r.sufficient_unstable
+    assert r.tau == 0.5 and r.max_real_part == -2.0
+    assert r.gamma.size == 0 and r.gamma_star.size == 0 and not r.manabe_112
+
+
+def test_first_order_report_small_and_unstable_coefficients():
+    r = stability_conditions([0.5, 0.25])                          # root -0.5, tau = 2
+    assert r.sufficient_stable and r.tau == 2.0 and r.max_real_part == -0.5
+    r = stability_conditions([1.0, 0.0])                           # root 0: not stable
+    assert r.sufficient_unstable and not r.sufficient_stable and not r.stable
+    assert np.isnan(r.tau)
+    r = stability_conditions([-1.0, 2.0])                          # -(s - 2): root +2
+    np.testing.assert_array_equal(r.p, [1.0, -2.0])
+    assert r.max_real_part == 2.0 and r.sufficient_unstable and not r.stable
+    with pytest.raises(ValueError, match="p must have a non-zero coefficient"):
+        stability_conditions([0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="p must be finite"):
+        stability_conditions([1.0, np.nan, 1.0])
+
+
+def test_quadratic_and_zero_coefficient_reports():
+    # s^2 + 2 s + 3: every positive quadratic is Hurwitz; gamma_1 = a_1^2/(a_2 a_0) = 4/3,
+    # no pair gamma_i gamma_{i+1} exists, so the instability condition cannot fire
+    r = stability_conditions([1.0, 2.0, 3.0])
+    assert r.sufficient_stable and not r.sufficient_unstable and r.stable
+    assert r.gamma.tolist() == pytest.approx([4.0 / 3.0]) and r.tau == pytest.approx(2.0 / 3.0)
+    # a zero coefficient: not Hurwitz, indices undefined (NaN)
+    r = stability_conditions([1.0, 0.0, 1.0])
+    assert r.sufficient_unstable and not r.stable and np.all(np.isnan(r.gamma))
+
+
+def test_manabe_form_reads_the_inner_indices_only():
+    # n = 4: the form tests i = 2 only, gamma_2 > 1.12 gamma_2* = 1.12 (1/gamma_1 + 1/gamma_3);
+    # gamma = (2, 0.5, 2): gamma_2* = 1, so 0.5 fails it
+    r = stability_conditions(cdm.target_polynomial(1.0, [2.0, 0.5, 2.0]))
+    assert not r.manabe_112
+    r = stability_conditions(cdm.target_polynomial(1.0, [2.0, 2.0, 2.0]))   # 2 > 1.12
+    assert r.manabe_112
+
+
+def test_settling_time_rule_checks():
+    with pytest.raises(ValueError, match="settling_time must be positive"):
+        cdm.tau_from_settling_time(-1.0)
+    with pytest.raises(ValueError, match="ratio must lie in"):
+        cdm.tau_from_settling_time(4.0, 3.5)                       # paper eq. (4): 2.5 ~ 3
+    assert cdm.tau_from_settling_time(3.0, 3.0) == 1.0
+
+
+# --- design: the diagnosis of a singular Diophantine system -------------------------------
+
+def _singular_message(call):
+    with pytest.raises(ValueError, match="singular") as err:
+        call()
+    return str(err.value)
+
+
+def test_singular_reason_integrator_against_plant_zero():
+    # N = s (s + 2) with A(0) = 0 imposed: the zero at s = 0 cancels the integrator; the
+    # zero -2 is shared with no pole of D = (s+1)(s+3)(s+4)
+    P = cdm.target_polynomial(1.0, [2.5, 2, 2, 2, 2])
+    msg = _singular_message(lambda: cdm.solve_diophantine(
+        np.poly([-1.0, -3.0, -4.0]), np.poly([0.0, -2.0]), P, degree_A=3, degree_B=3,
+        zero_low=1))
+    assert "N(0) = 0 while the controller integrates" in msg and "share" not in msg
+    # a constant D (no poles to share): only the integrator reason
+    msg = _singular_message(lambda: cdm.solve_diophantine([1.0], [1.0, 0.0], [1.0, 1.0],
+                                                          degree_A=1, degree_B=0, zero_low=1))
+    assert "N(0) = 0 while" in msg and "share" not in msg
+
+
+def test_singular_reason_names_the_shared_root_only():
+    # (s+1)(s+2.5) / ((s+1)(s+2)(s+4)), step structure: only -1 is common (-2.5 is 0.5 from
+    # the pole -2, far outside the 1e-6 relative tolerance); N(0) != 0, so no integrator
+    # reason
+    msg = _singular_message(lambda: cdm.design(
+        control.tf(np.poly([-1.0, -2.5]), np.poly([-1.0, -2.0, -4.0])), tau=1.0))
+    assert "share the root(s) [-1.0];" in msg and "integrates" not in msg
+    msg = _singular_message(lambda: cdm.design(control.tf([1.0, 0.5], np.poly([-0.5, -2.0])),
+                                               tau=1.0))
+    assert "share the root(s) [-0.5];" in msg                    # a first-order D too
+    msg = _singular_message(lambda: cdm.design(control.tf([1.0, 1.0], [1.0, 1.0]), tau=1.0))
+    assert "share the root(s) [-1.0];" in msg
+    # without integral action (zero_low = 0) the zero at s = 0 is a shared root, not a
+    # cancelled integrator
+    msg = _singular_message(lambda: cdm.solve_diophantine(
+        [1.0, 1.0, 0.0], [1.0, 0.0], cdm.target_polynomial(1.0, [2.5, 2.0]), degree_A=1,
+        degree_B=1))
+    assert "share the root(s) [0.0];" in msg and "integrates" not in msg
+
+
+def test_design_repr_shows_the_polynomials(paper):
+    # six significant digits of each field (the paper's eqs. 18-21 to more digits)
+    text = repr(paper)
+    assert text.startswith("CDMDesign(disturbance='step', tau=1.6, gamma=[2.5, 2, 2], ")
+    for name, values in (("A", paper.A), ("B", paper.B), ("F", paper.F), ("P", paper.P)):
+        assert f"{name}=[" + ", ".join(f"{c:.6g}" for c in values) + "]" in text
+    assert text.endswith(")")
+
+
+# --- Pade models: the validity band --------------------------------------------------------
+# order 1: Pade(s) = (1 - sL/2)/(1 + sL/2) has phase -2 atan(wL/2), so the phase error is
+# wL - 2 atan(wL/2) (increasing); valid_up_to returns the last node of its grid of spacing
+# 20 (order + 1) / L / 20000 below the bound
+
+def _pade1_error(w, delay):
+    return w * delay - 2.0 * np.arctan(w * delay / 2.0)
+
+
+@pytest.mark.parametrize("bound", [np.deg2rad(5.0), np.deg2rad(30.0), 3.0])
+def test_valid_up_to_matches_the_first_order_closed_form(bound):
+    m = cdm.pade_model(LB600, 6.0, order=1)
+    spacing = 20 * 2 / 6.0 / 20000
+    w_star = optimize.brentq(lambda w: _pade1_error(w, 6.0) - bound, 1e-6, 20.0, xtol=1e-14)
+    got = m.valid_up_to(bound)
+    assert w_star - spacing - 1e-12 <= got <= w_star
+    np.testing.assert_allclose(m.phase_error([got, 2 * got]),
+                               _pade1_error(np.array([got, 2 * got]), 6.0), rtol=1e-9)
+
+
+def test_valid_up_to_at_the_ends_of_its_grid():
+    m = cdm.pade_model(LB600, 6.0, order=1)
+    # the error stays below 100 rad on all of (0, 20 (order + 1)/L]: the end of the grid
+    assert m.valid_up_to(100.0) == pytest.approx(20 * 2 / 6.0)
+    # no grid frequency meets a 1e-15 rad bound: nothing is valid (was: the end of the grid)
+    assert m.valid_up_to(1e-15) == 0.0
+    assert cdm.pade_model(LB600, 6.0, order=10).order == 10          # orders 1..10 allowed

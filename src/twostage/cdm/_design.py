@@ -530,11 +530,18 @@ class DelayModel:
         return np.abs(np.unwrap(np.angle(h)) + omega * self.delay)
 
     def valid_up_to(self, max_phase_error=_FIVE_DEGREES):
-        """Largest omega (rad/s) with phase error below `max_phase_error` (rad)."""
+        """Largest omega (rad/s) with phase error below `max_phase_error` (rad).
+
+        Searched on 20000 points of (0, 20 (order + 1) / delay]: the end of that grid
+        when the error stays below the bound on all of it, 0 when it exceeds the bound
+        already at the first point.
+        """
         w = np.linspace(0, 20 * (self.order + 1) / self.delay, 20001)[1:]
         err = self.phase_error(w)
         bad = np.flatnonzero(err > max_phase_error)
-        return float(w[bad[0] - 1]) if bad.size and bad[0] > 0 else float(w[-1])
+        if bad.size == 0:
+            return float(w[-1])
+        return float(w[bad[0] - 1]) if bad[0] > 0 else 0.0
 
 
 def pade_model(plant, delay, *, order):

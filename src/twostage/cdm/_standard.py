@@ -358,11 +358,17 @@ def stability_conditions(p):
     Parameters
     ----------
     p : array_like
-        Coefficients a_n .. a_0, highest power first (degree >= 1).
+        Coefficients a_n .. a_0, highest power first (degree >= 1; leading zeros are
+        dropped, and a negative leading coefficient flips the sign of all).
 
     Returns
     -------
     StabilityReport
+
+    Raises
+    ------
+    ValueError
+        If every coefficient is zero, or the degree is below 1.
 
     Notes
     -----
@@ -391,7 +397,9 @@ def stability_conditions(p):
     """
     p = v.vector(p, "p", what="polynomial coefficients, highest power first")
     nz = np.flatnonzero(p)
-    p = p[nz[0]:] if nz.size else p
+    if nz.size == 0:
+        raise ValueError("p must have a non-zero coefficient")
+    p = p[nz[0]:]
     n = p.size - 1
     if n < 1:
         raise ValueError(f"p must have degree >= 1, got {n}")
