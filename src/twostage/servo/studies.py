@@ -6,9 +6,10 @@ with the target r = X; the time-optimal reference is T*(X)
 (:func:`twostage.servo.model.minimum_time_analytic`).
 
 Measurement noise. The sensor adds independent white noise of standard deviation
-`noise_std` to the measured position *and* velocity (:class:`NoisySensor`; member i
-of a batch draws from ``SeedSequence(seed, spawn_key=(i,))``). The loop's own
-``noise_std`` would add one and the same sample to both outputs.
+`noise_std` to the measured position *and* velocity: the loop's own ``noise_std`` of
+:func:`twostage.simulate.simulate_batch` (member i of a batch draws from
+``SeedSequence(seed, spawn_key=(i,))``, so a move's noise does not depend on the
+batch it runs in).
 
 Control activity at rest: the total variation of the applied u over the last
 `rest_window` time units of the run (t_final is chosen so that every controller
@@ -37,7 +38,7 @@ from .model import (
 )
 from .optimal import minimum_time
 
-__all__ = ["StepResponse", "IdealResponse", "NoisySensor", "step_response", "step_responses",
+__all__ = ["StepResponse", "IdealResponse", "step_response", "step_responses",
            "ideal_response", "chattering_study", "default_t_final", "STEP_SIZES",
            "CONTROLLERS", "chapter_controllers", "results_table", "convergence_table",
            "ideal_settling_time", "select", "summary_table", "speedup_table", "BOUND"]
@@ -101,46 +102,6 @@ class StepResponse:
         return int(np.count_nonzero(np.diff(s)))
 
 
-class NoisySensor:
-    """Wrap a controller: it sees (position, velocity) plus independent white noise.
-
-    Parameters
-    ----------
-    controller : callable
-        ``controller(r, y)``; its ``reset`` and ``track`` are forwarded.
-    noise_std : float
-        Standard deviation on each measured output.
-    seed : int
-        Member i of a batch of B draws from ``SeedSequence(seed, spawn_key=(i,))``.
-    """
-
-    def __init__(self, controller, noise_std, *, seed=0):
-        self.controller = controller
-        self.noise_std = v.nonnegative(noise_std, "noise_std", what="sensor noise std")
-        self.seed = v.integer(seed, "seed")
-        if hasattr(controller, "track"):
-            self.track = controller.track
-        self._rngs = None
-
-    def reset(self):
-        """Restart the noise streams and reset the controller."""
-        self._rngs = None
-        if hasattr(self.controller, "reset"):
-            self.controller.reset()
-
-    def __call__(self, r, y):
-        y = np.asarray(y, dtype=float)
-        if self.noise_std > 0:
-            rows = y.reshape(-1, 2)
-            if self._rngs is None:
-                self._rngs = [np.random.default_rng(np.random.SeedSequence(self.seed,
-                                                                           spawn_key=(i,)))
-                              for i in range(rows.shape[0])]
-            noise = np.stack([g.normal(0.0, self.noise_std, 2) for g in self._rngs])
-            y = (rows + noise).reshape(y.shape)
-        return self.controller(r, y)
-
-
 def default_t_final(X, rest_window=5.0):
     """Run length: 4 T*(max(X, 5)) plus the rest window.
 
@@ -167,7 +128,7 @@ def step_responses(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, loa
     mismatch : float
         Plant time constant over the model's (1 = nominal).
     noise_std : float
-        Sensor noise std on position and velocity (:class:`NoisySensor`).
+        Sensor noise std, independent on position and velocity.
     seed : int
         Noise seed.
     load : float
@@ -204,11 +165,13 @@ def step_responses(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, loa
                                                                                  "t_final")
     if not t_final > rest_window + h:
         raise ValueError(f"t_final must exceed rest_window + h, got {t_final!r}")
-    sensor = NoisySensor(controller, noise_std, seed=seed)
-    res = simulate_batch(servo_plant(tau=mismatch, substeps=substeps), sensor, t_final, dt=h,
+    noise_std = v.nonnegative(noise_std, "noise_std", what="sensor noise std")
+    seed = v.integer(seed, "seed")
+    res = simulate_batch(servo_plant(tau=mismatch, substeps=substeps), controller, t_final, dt=h,
                          x0=np.zeros((X.size, 2)), reference=np.outer(X, np.ones(
                              int(math.floor(t_final / h + 1e-9)) + 1)),
-                         u_limits=(-u_max, u_max), disturbance=load, disturbance_channel="input")
+                         u_limits=(-u_max, u_max), disturbance=load, disturbance_channel="input",
+                         noise_std=noise_std, seed=seed)
     return [_summarise(res.t, res.x[i], res.u[i], res.v[i], X[i], h, mismatch, noise_std,
                        rest_window) for i in range(X.size)]
 
