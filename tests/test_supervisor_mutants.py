@@ -153,9 +153,9 @@ def test_model_supervisor_passes_one_row_of_several_features():
 
 def test_sigmoid_scalar_path_is_math_tanh():
     # o = (1 - s, s), s = (1 + tanh((z - c) / 2w)) / 2; one sample uses math.tanh (the
-    # parameter note), which differs from numpy's vectorised tanh by an ulp at z = 0.6
+    # parameter note); numpy's tanh differs by an ulp at z = -0.6, which s keeps
     sb = SigmoidBlend(lambda z: z, 0.0, 0.5)
-    for z in (0.6, 0.3, -1.7):
+    for z in (-0.6, 0.3, -1.7):
         s = 0.5 * (1.0 + math.tanh(z))
         assert sb(z).tolist() == [1.0 - s, s]
 
