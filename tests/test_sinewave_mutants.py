@@ -350,3 +350,71 @@ def test_sampled_pid_is_discrete_with_period_h(pid):
     z = np.exp(1j * 0.9 * 0.02)
     assert complex(C(z)) == pytest.approx(complex(pid.frequency_response(0.9, N=10.0, dt=0.02)),
                                           rel=1e-12)
+
+
+def test_relay_experiment_names_its_arguments():
+    with pytest.raises(TypeError, match="^setpoint must be a real"):
+        sinewave.relay_experiment(LAG3, setpoint="0", amplitude=1.0)
+    with pytest.raises(TypeError, match="^bias must be a real"):
+        sinewave.relay_experiment(LAG3, setpoint=0.0, amplitude=1.0, bias=None)
+
+
+def test_relay_experiment_starts_from_the_documented_state():
+    # default x0: the steady state for the bias (and disturbance): y(0) = G(0) u0 + G_d(0) d
+    P = sinewave.motor_model("medium")
+    u0 = sinewave.operating_input(4.0, load_torque=0.2)
+    r = sinewave.relay_experiment(P, setpoint=4.0, amplitude=3.0, bias=u0, disturbance=0.2,
+                                  t_final=5.0)
+    assert r.loop.y[0] == pytest.approx(4.0, rel=1e-12)      # operating_input's definition
+    np.testing.assert_array_equal(r.loop.d, 0.2)             # the load torque is applied
+    # a given x0 is used as it is
+    x0 = np.array([1.0, 0.5, 2.0, 0.3])
+    r = sinewave.relay_experiment(P, setpoint=4.0, amplitude=3.0, bias=u0, x0=x0, t_final=10.0,
+                                  discard_cycles=0)
+    np.testing.assert_array_equal(r.loop.x[:, 0], x0)
+
+
+def test_relay_experiment_needs_two_whole_cycles_and_accepts_two():
+    # 1/(s+1)^3 around 0 with d = 1: up-switches at 5.09, 8.7, 12.4, ... s after the three
+    # discarded ones; 14 s hold 3 of them (2 whole cycles), 12 s only 2
+    r = sinewave.relay_experiment(LAG3, setpoint=0.0, amplitude=1.0, t_final=14.0)
+    assert r.cycles == 2
+    with pytest.raises(ValueError, match="relay test too short"):
+        sinewave.relay_experiment(LAG3, setpoint=0.0, amplitude=1.0, t_final=12.0)
+
+
+def test_relay_amplitudes_are_taken_over_the_analysed_cycles():
+    # RelayExperiment docstring: a is the least-squares fundamental at 2π/T_c and the peak
+    # reading half the peak-to-peak of the measured output, both over the whole cycles from
+    # the first kept up-switch (first sample with u above u0) to the last
+    r = sinewave.relay_experiment(LAG3, setpoint=0.0, amplitude=1.0, noise_std=0.01, seed=4,
+                                  hysteresis=0.03, t_final=40.0)
+    ups = _up_switches(np.asarray(r.loop.u), 0.0)[3:]
+    t, ym = r.loop.t[ups[0]:ups[-1]], r.loop.y_measured[ups[0]:ups[-1]]
+    assert r.period == (r.loop.t[ups[-1]] - r.loop.t[ups[0]]) / (ups.size - 1)
+    assert r.oscillation_amplitude == sinewave.fit_sine(t, ym, 2 * math.pi / r.period).amplitude
+    assert r.peak_amplitude == 0.5 * (ym.max() - ym.min())
+    assert r.critical_gain == pytest.approx(4 / (math.pi * r.oscillation_amplitude), rel=1e-15)
+
+
+# ----------------------------------------------------------------------------- loop_analysis
+
+def test_loop_analysis_rejects_a_non_pid():
+    with pytest.raises(TypeError, match="pid must be a PIDParameters"):
+        loop_analysis(LAG3, (1.0, 2.0, 0.0))
+
+
+def test_loop_analysis_is_silent_at_the_stability_limit(capsys):
+    # K = K_c = 8: the Nyquist curve runs through -1, where python-control warns that the
+    # count does not match; loop_analysis reports through its result only (pytest turns
+    # warnings into errors) and prints nothing (minreal's state count)
+    a = loop_analysis(LAG3, PIDParameters(8.0, math.inf, 0.0), N=None)
+    assert a.gain_margin == pytest.approx(1.0, rel=1e-6)
+    assert capsys.readouterr().out == ""
+
+
+def test_loop_analysis_marginal_loop_is_not_stable():
+    # 1/s² under P control K = 1: closed loop s² + 1, poles ±j on the imaginary axis; the
+    # docstring's "all closed-loop poles in the open left half-plane" fails
+    a = loop_analysis(control.tf([1], [1, 0, 0]), PIDParameters(1.0, math.inf, 0.0), N=None)
+    assert a.stable is False

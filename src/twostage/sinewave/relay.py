@@ -258,7 +258,7 @@ def relay_experiment(plant, *, setpoint, amplitude, bias=0.0, hysteresis=0.0, t_
     loop = simulate_loop(sys, relay, t_final, dt=dt, reference=setpoint,
                          disturbance=disturbance, disturbance_channel=channel, x0=x0,
                          noise_std=noise_std, seed=seed)
-    u = np.asarray(loop.u) if np.ndim(loop.u) == 1 else np.asarray(loop.u)[0]
+    u = np.asarray(loop.u)                                      # the relay's one output
     ups = np.nonzero((u[1:] > bias) & (u[:-1] < bias))[0] + 1   # relay switches up
     ups = ups[discard_cycles:]
     if ups.size < 3:
@@ -272,7 +272,7 @@ def relay_experiment(plant, *, setpoint, amplitude, bias=0.0, hysteresis=0.0, t_
     ts, ym = t[ups[0]:ups[-1]], np.asarray(loop.y_measured)[ups[0]:ups[-1]]
     peak = 0.5 * float(np.max(ym) - np.min(ym))
     # the describing function relates fundamentals: relay 4d/π, output a (Åström-Hägglund)
-    a = fit_sine(ts, ym, 2 * math.pi / period, min_periods=1).amplitude
+    a = fit_sine(ts, ym, 2 * math.pi / period).amplitude        # `cycles` >= 2 periods
     return RelayExperiment(omega_c=2 * math.pi / period,
                            critical_gain=4 * amplitude / (math.pi * a),   # K_c = 4d/(πa)
                            period=period, oscillation_amplitude=a, peak_amplitude=peak,
