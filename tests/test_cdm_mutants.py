@@ -466,3 +466,85 @@ def test_valid_up_to_at_the_ends_of_its_grid():
     # no grid frequency meets a 1e-15 rad bound: nothing is valid (was: the end of the grid)
     assert m.valid_up_to(1e-15) == 0.0
     assert cdm.pade_model(LB600, 6.0, order=10).order == 10          # orders 1..10 allowed
+
+
+# --- closed-loop RHP root count (Mikhailov) against independent counts --------------------
+
+def _rational_cases(seed, count):
+    """Random strictly proper loops n_c n_p / (d_c d_p), no closed-loop root near the axis."""
+    rng = np.random.default_rng(seed)
+    cases = []
+    while len(cases) < count:
+        m = int(rng.integers(1, 5))
+        poles = rng.uniform(-20.0, 3.0, m)
+        zeros = rng.uniform(-20.0, 3.0, int(rng.integers(0, m)))
+        gain = float(rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-1.0, 3.0))
+        a, b = np.poly(poles), gain * np.poly(zeros)
+        roots = np.roots(np.polyadd(a, b))
+        if np.min(np.abs(roots.real)) < 1e-2 or abs(np.polyval(np.polyadd(a, b), 0.0)) < 1e-6:
+            continue
+        cases.append((a, b, int(np.sum(roots.real > 0))))
+    return cases
+
+
+@pytest.mark.parametrize("a, b, expected", _rational_cases(11, 40))
+def test_rhp_count_without_delay_equals_the_roots(a, b, expected):
+    # delay 0: Q = a + b is a polynomial; its roots give the count (unstable open loops,
+    # gains from 0.1 to 1000 and poles out to -20 included)
+    count = cdm.closed_loop_rhp_roots(control.tf(b, [1.0]), control.tf([1.0], a))
+    assert count == expected
+
+
+def _crossing_count(K, delay):
+    """RHP roots of s + 1 + K e^{-s L}: 2 per crossing frequency with sqrt(1 + w^2) < K.
+
+    On s = j w the quasi-polynomial vanishes when K = |1 + j w| and w L + atan w = (2k+1) pi;
+    as K grows the roots cross only to the right (retarded type), so each crossing
+    frequency below the gain adds a pair.
+    """
+    count, k = 0, 0
+    while True:
+        target = (2 * k + 1) * np.pi
+        w = optimize.brentq(lambda x, c=target: x * delay + np.arctan(x) - c, 0.0,
+                            target / delay + 1.0, xtol=1e-14)
+        if np.hypot(1.0, w) >= K:
+            return count
+        count, k = count + 2, k + 1
+
+
+@pytest.mark.parametrize("K, delay", [(0.5, 3.0), (3.0, 1.0), (20.0, 1.0), (10.0, 5.0),
+                                      (40.0, 0.2)])
+def test_rhp_count_with_delay_equals_the_crossing_count(K, delay):
+    expected = _crossing_count(K, delay)
+    assert cdm.closed_loop_rhp_roots(control.tf([K], [1.0]), LAG, delay=delay) == expected
+
+
+@pytest.mark.parametrize("K, delay, m", [(42.0, 10.0, 0), (1000.0, 0.01, 1), (300.0, 0.05, 3)])
+def test_rhp_count_where_the_delay_term_fades_slowly(K, delay, m):
+    # Q = (s+1)^m [(s + 1) + K e^{-s L}] (controller K (s+1)^m, plant 1/(s+1)^(m+1)): the
+    # same roots as above plus -1 (m times). |b/a| = K/|1 + j w| falls slowly and a grows
+    # like w^(m+1): the phase must be followed until the delay term is truly small (at
+    # K = 42, L = 10 some 60 crossing pairs lie between |b/a| = 1.05 and 1)
+    C = control.tf(K * np.poly([-1.0] * m) if m else [K], [1.0])
+    P = control.tf([1.0], np.poly([-1.0] * (m + 1)))
+    assert cdm.closed_loop_rhp_roots(C, P, delay=delay) == _crossing_count(K, delay)
+
+
+@pytest.mark.parametrize("K", [0.5, 2.0])
+def test_rhp_count_past_a_high_frequency_resonance(K):
+    # a = (s + 1)(s^2/400 + 0.001 s + 1): a pole pair at 20 rad/s with damping 0.01. At
+    # w = 10, |K/a| < 0.1 already, yet the resonance peak (|K/a| ~ 20 K) makes the loop
+    # unstable: the roots of a + K decide
+    a = np.polymul([1.0, 1.0], [1.0 / 400.0, 0.001, 1.0])
+    expected = int(np.sum(np.roots(np.polyadd(a, [K])).real > 0))
+    assert expected == 2
+    assert cdm.closed_loop_rhp_roots(control.tf([K], [1.0]), control.tf([1.0], a)) == expected
+
+
+@pytest.mark.parametrize("delay", [0.1, 2.0, 10.0])
+def test_rhp_count_of_an_unstable_open_loop_with_delay(delay):
+    # s - 1 + 0.5 e^{-s L}: |j w - 1| >= 1 > 0.5, so no root ever crosses the axis and the
+    # count is that of L = 0: the real root s = 0.5 (Q(0) = -0.5 < 0)
+    count = cdm.closed_loop_rhp_roots(control.tf([0.5], [1.0]), control.tf([1.0], [1.0, -1.0]),
+                                      delay=delay)
+    assert count == 1

@@ -378,7 +378,8 @@ def closed_loop_rhp_roots(controller, plant, *, delay=0.0):
         raise ValueError("the closed loop has a root at s = 0")
     ra = np.roots(a)
     # beyond w_top, |b/a| < 0.1 and stays so: the delay term cannot add a turn there
-    w_top = 10.0 * max(1.0, np.max(np.abs(np.r_[ra, np.roots(b)])) if a.size > 1 else 1.0)
+    # (a has degree >= 1: deg b < deg a, so ra is never empty)
+    w_top = 10.0 * max(1.0, float(np.max(np.abs(np.r_[ra, np.roots(b)]))))
     while np.abs(np.polyval(b, 1j * w_top)) > 0.1 * np.abs(np.polyval(a, 1j * w_top)):
         w_top *= 2.0
     dw = np.pi / (40.0 * max(delay, 1e-9))            # 80 samples per turn of e^{-jwL}
