@@ -519,12 +519,15 @@ def test_rhp_count_with_delay_equals_the_crossing_count(K, delay):
     assert cdm.closed_loop_rhp_roots(control.tf([K], [1.0]), LAG, delay=delay) == expected
 
 
-@pytest.mark.parametrize("K, delay, m", [(42.0, 10.0, 0), (1000.0, 0.01, 1), (300.0, 0.05, 3)])
+@pytest.mark.parametrize("K, delay, m", [(42.0, 10.0, 0), (1000.0, 0.01, 1), (300.0, 0.05, 3),
+                                         (2000.0, 1.0, 0)])
 def test_rhp_count_where_the_delay_term_fades_slowly(K, delay, m):
     # Q = (s+1)^m [(s + 1) + K e^{-s L}] (controller K (s+1)^m, plant 1/(s+1)^(m+1)): the
     # same roots as above plus -1 (m times). |b/a| = K/|1 + j w| falls slowly and a grows
     # like w^(m+1): the phase must be followed until the delay term is truly small (at
-    # K = 42, L = 10 some 60 crossing pairs lie between |b/a| = 1.05 and 1)
+    # K = 42, L = 10 some 60 crossing pairs lie between |b/a| = 1.05 and 1), on a grid
+    # fine enough for e^{-j w L} up there (K = 2000, L = 1: 636 roots, turns every 6.3 rad/s
+    # out to w = 2000)
     C = control.tf(K * np.poly([-1.0] * m) if m else [K], [1.0])
     P = control.tf([1.0], np.poly([-1.0] * (m + 1)))
     assert cdm.closed_loop_rhp_roots(C, P, delay=delay) == _crossing_count(K, delay)
@@ -541,6 +544,18 @@ def test_rhp_count_past_a_high_frequency_resonance(K):
     assert cdm.closed_loop_rhp_roots(control.tf([K], [1.0]), control.tf([1.0], a)) == expected
 
 
+def test_rhp_count_of_a_high_degree_pole_cluster():
+    # a = (s + 10)^12, b = 1000: the roots of Q = a + b are -10 + 1000^(1/12) e^{j pi (2k+1)/12},
+    # real parts <= -8.3: none in the RHP. Past w_top the twelve poles still turn the phase
+    # by atan(10 / w_top) each (~0.1 rad at w_top = 100): the count must add that remainder
+    a = np.poly([-10.0] * 12)
+    assert np.max(np.roots(np.polyadd(a, [1000.0])).real) < -8.0
+    assert cdm.closed_loop_rhp_roots(control.tf([1000.0], [1.0]), control.tf([1.0], a)) == 0
+    # |b/a| <= 1000/10^12 on the whole axis: no delay can move a root across it
+    assert cdm.closed_loop_rhp_roots(control.tf([1000.0], [1.0]), control.tf([1.0], a),
+                                     delay=0.05) == 0
+
+
 @pytest.mark.parametrize("delay", [0.1, 2.0, 10.0])
 def test_rhp_count_of_an_unstable_open_loop_with_delay(delay):
     # s - 1 + 0.5 e^{-s L}: |j w - 1| >= 1 > 0.5, so no root ever crosses the axis and the
@@ -548,3 +563,52 @@ def test_rhp_count_of_an_unstable_open_loop_with_delay(delay):
     count = cdm.closed_loop_rhp_roots(control.tf([0.5], [1.0]), control.tf([1.0], [1.0, -1.0]),
                                       delay=delay)
     assert count == 1
+
+
+# --- stability report: diagram rules at their boundaries ----------------------------------
+
+def test_cubic_rule_is_gamma1_gamma2_above_one():
+    # s^3 + 2 s^2 + 3 s + 5: a_2 a_1 = 6 > a_3 a_0 = 5 (Hurwitz); gamma_1 gamma_2 =
+    # (9/10)(4/3) = 1.2, between 1 and 2; no inner index for the 1.12 form at n = 3
+    r = stability_conditions([1.0, 2.0, 3.0, 5.0])
+    assert r.gamma[0] * r.gamma[1] == pytest.approx(1.2)
+    assert r.sufficient_stable and r.hurwitz and not r.manabe_112
+
+
+def test_quartic_rule_boundary_is_not_stable():
+    # s^4 + s^3 + 2 s^2 + s + 1: gamma = (0.5, 4, 0.5), gamma_2* = 2 + 2 = 4 = gamma_2
+    # exactly; the Hurwitz determinant a_3 a_2 a_1 - a_4 a_1^2 - a_3^2 a_0 = 0: roots on the
+    # imaginary axis, so the (strict) diagram rule must not call it stable
+    r = stability_conditions([1.0, 1.0, 2.0, 1.0, 1.0])
+    assert r.gamma[1] == r.gamma_star[1] == 4.0
+    assert not r.sufficient_stable and not r.hurwitz and not r.stable
+
+
+def test_manabe_form_is_strict_at_its_boundary():
+    # [1, 1, 2.24, 1, 1]: gamma_2 = 2.24^2 and gamma_2* = 2 * 2.24, so gamma_2 = 1.12 gamma_2*
+    # (equal in floating point too): the strict form is not met
+    r = stability_conditions([1.0, 1.0, 2.24, 1.0, 1.0])
+    assert r.gamma[1] == 1.12 * r.gamma_star[1]
+    assert not r.manabe_112
+
+
+def test_report_fields_for_positive_and_non_positive_coefficients():
+    r = stability_conditions([1.0, 3.0, 3.0, 1.0])                  # (s + 1)^3
+    np.testing.assert_array_equal(r.p, [1.0, 3.0, 3.0, 1.0])
+    assert r.tau == 3.0 and r.gamma.tolist() == [3.0, 3.0]          # tau = a_1/a_0
+    r = stability_conditions([1.0, 0.0, 1.0, 1.0])                  # a zero coefficient
+    assert r.gamma.shape == r.gamma_star.shape == (2,)             # shape (n-1,), NaN
+    assert np.all(np.isnan(r.gamma)) and np.all(np.isnan(r.gamma_star)) and np.isnan(r.tau)
+    assert r.sufficient_unstable and not r.sufficient_stable and not r.manabe_112
+
+
+def test_stability_indices_input_rules():
+    np.testing.assert_array_equal(cdm.stability_indices([0.0, 1.0, 2.0, 3.0]),
+                                  cdm.stability_indices([1.0, 2.0, 3.0]))   # leading zero
+    for p in ([1.0, -2.0, 1.0], [1.0, 0.0, 1.0], [0.0, 0.0, 0.0]):
+        with pytest.raises(ValueError, match="p must have all coefficients positive"):
+            cdm.stability_indices(p)
+    with pytest.raises(ValueError, match="p must be one-dimensional"):
+        cdm.stability_indices([[1.0, 2.0, 3.0]])
+    with pytest.raises(ValueError, match="p must have degree >= 2"):
+        cdm.equivalent_time_constant([1.0, 2.0])

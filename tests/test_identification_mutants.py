@@ -10,12 +10,27 @@ centred moving average of a ramp       the ramp itself wherever the full window 
                                        a + b t_k); at the ends the window shrinks to the
                                        samples available: y_0 -> mean(t_0 .. t_h) = h dt / 2
 constant record                        unchanged everywhere, ends included
+tank step test, du = 2 %               the linearisation at 50 %, eq. (5): 1.7, 64.5 s, 6 s
+                                       (the square-root outflow bends a 3.4 % response by
+                                       O(dy / y*) ~ 7 %: 5 % accepted on k and T_Z)
+manual output of the step test         u0 = u*(50 %) before t_p, u0 + du from t_p on
+tank above its rim                     static gain 0 (the level cannot rise further)
 =====================================  ======================================================
 """
+
+import math
 
 import numpy as np
 import pytest
 
+from twostage.identification import (
+    REFERENCE_MODEL,
+    autotune,
+    identify_tangent,
+    lab_tank,
+    tangent_fit,
+    two_point_fit,
+)
 from twostage.identification._fit import _moving_average
 
 
@@ -39,3 +54,54 @@ def test_moving_average_narrower_than_two_samples_is_the_identity():
     assert _moving_average(t, y, 0.0) is y
     assert _moving_average(t, y, 0.14) is y          # m = round(1.4) = 1 < 2
     assert not np.array_equal(_moving_average(t, y, 0.2), y)    # m = 2: smoothing acts
+
+
+def test_tank_step_test_applies_the_step_and_identifies_the_linearisation():
+    tank = lab_tank()
+    r = autotune(tank, stabilization_time=200.0, deviation=0.5, du=2.0, t_max=600.0)
+    u0 = tank.operating_point(50.0)
+    after = r.t >= r.t_step - 1e-9
+    np.testing.assert_array_equal(r.u[~after], u0)                   # manual output u0 ...
+    np.testing.assert_array_equal(r.u[after], u0 + 2.0)              # ... plus du from t_p
+    assert r.model.gain == pytest.approx(1.7, rel=0.05)
+    assert r.model.time_constant == pytest.approx(64.5, rel=0.05)
+    assert r.model.delay == pytest.approx(6.0, abs=0.2)              # one sample, dt = 0.2 s
+
+
+def test_identify_tangent_passes_smoothing_and_tolerance():
+    t = np.arange(0.0, 600.0, 0.5)
+    y = 50.0 + REFERENCE_MODEL.step_response(t, t_step=10.0, du=10.0)
+    y = y + 0.2 * np.random.default_rng(1).standard_normal(t.size)
+    def fields(m):
+        return m.gain, m.time_constant, m.delay
+
+    for width in (0.0, 5.0):
+        assert (fields(identify_tangent(t, y, 10.0, 10.0, y_final=67.0, smoothing=width))
+                == fields(tangent_fit(t, y, 10.0, 10.0, y_final=67.0, smoothing=width).model))
+    assert (identify_tangent(t, y, 10.0, 10.0, y_final=67.0, smoothing=5.0).time_constant
+            != identify_tangent(t, y, 10.0, 10.0, y_final=67.0).time_constant)
+    # an underdamped record falls back by ~50 % of the step: refused at the default 0.1,
+    # accepted when the tolerance allows it
+    tau = np.clip(t - 10.0, 0, None)
+    osc = 50 + 10 * (1 - np.exp(-0.05 * tau) * np.cos(0.3 * tau))
+    with pytest.raises(ValueError, match="must be monotone"):
+        identify_tangent(t, osc, 10.0, 10.0)
+    identify_tangent(t, osc, 10.0, 10.0, monotone_tolerance=1.0)
+
+
+def test_two_point_fit_default_is_the_standard_dead_time():
+    t = np.arange(0.0, 800.0, 0.5)
+    y = 50.0 + REFERENCE_MODEL.step_response(t, t_step=10.0, du=10.0)
+    f = two_point_fit(t, y, 10.0, 10.0, y_final=67.0)
+    assert f.dead_time == "standard"
+    assert f.model.delay == pytest.approx(6.0, abs=1e-8)             # t - t_p, not t_1 - t_p
+
+
+def test_tank_static_gain_is_zero_above_the_rim():
+    tank = lab_tank()
+    # the drive whose static level would be 100.5 %: y_s(u) = s w ln(1 + e^z) inverted
+    a = 100.5 / (tank.slope * tank.width)
+    u = tank.threshold + tank.width * (a + math.log(-math.expm1(-a)))
+    g = tank.static_gain(np.array([u, 50.0]))
+    assert g[0] == 0.0 and g.dtype == float and g[1] > 0.0
+    assert tank.static_gain(100.0) == 0.0

@@ -327,7 +327,7 @@ class StabilityReport:
     manabe_112 : bool
         The form gamma_i > 1.12 gamma_i*, i = 2..n-2 (all a_i > 0), reported for
         comparison only: it is not a sufficient condition (see
-        :data:`LIPATOV_SOKOLOV_MANABE`).
+        :data:`LIPATOV_SOKOLOV_MANABE`). False for n < 4 (no such index).
     """
 
     p: np.ndarray
