@@ -418,3 +418,190 @@ def test_loop_analysis_marginal_loop_is_not_stable():
     # docstring's "all closed-loop poles in the open left half-plane" fails
     a = loop_analysis(control.tf([1], [1, 0, 0]), PIDParameters(1.0, math.inf, 0.0), N=None)
     assert a.stable is False
+
+
+def _time_scaled(G, T):
+    """G(sT): the same loop on a time scale T times slower (coefficients of s^k times T^k)."""
+    num, den = G.num[0][0], G.den[0][0]
+    return control.tf([c * T ** (len(num) - 1 - i) for i, c in enumerate(num)],
+                      [c * T ** (len(den) - 1 - i) for i, c in enumerate(den)])
+
+
+# scipy flags polynomial coefficients below 1e-14 (slow time scales) as badly conditioned
+# when python-control normalises the loop; the comparison below shows the results are right
+@pytest.mark.filterwarnings("ignore::scipy.signal.BadCoefficients")
+@pytest.mark.parametrize("T", [1e-4, 1e4])
+def test_loop_analysis_does_not_depend_on_the_time_scale(T):
+    # G(sT) under PID(K, T Ti, T Td) (and h -> T h) has L_T(jω) = L(jωT): the margins and
+    # min |1 + L| are the same numbers, the crossovers scale by 1/T. The two loops here have
+    # crossovers near 3e4 and 3e-4 rad/s, outside 1e-3 .. 1e4 rad/s. Tolerances: round-off
+    # in the scaled coefficients (continuous), ZOH discretisation conditioning (sampled).
+    G, p = sinewave.speed_transfer_function("medium"), PIDParameters(6.0, 0.8, 0.2)
+    GT, pT = _time_scaled(G, T), PIDParameters(p.K, p.Ti * T, p.Td * T)
+    for dt, rel in ((None, 1e-9), (0.01, 1e-7)):
+        ref = loop_analysis(G, p, dt=dt)
+        a = loop_analysis(GT, pT, dt=None if dt is None else dt * T)
+        assert a.stability_margin == pytest.approx(ref.stability_margin, rel=rel)
+        assert a.phase_margin == pytest.approx(ref.phase_margin, rel=rel)
+        assert a.gain_margin == pytest.approx(ref.gain_margin, rel=rel)
+        assert a.omega_gain_crossover * T == pytest.approx(ref.omega_gain_crossover, rel=rel)
+        assert a.omega_phase_crossover * T == pytest.approx(ref.omega_phase_crossover, rel=rel)
+        assert a.stable and ref.stable
+
+
+@pytest.mark.parametrize("dt", [0.01, 0.05])
+def test_sampled_stability_margin_is_min_distance_of_the_sampled_loop(dt):
+    # min over 0 < ω <= π/h of |1 + C(e^{jωh}) G_d(e^{jωh})|, with C(z) from sampled_pid and
+    # G_d the ZOH motor, evaluated as transfer functions on a dense grid around the minimum
+    # (grid step 1e-5 relative: error of the reference ~1e-9)
+    G, p = sinewave.motor_model("medium"), PIDParameters(6.0, 0.8, 0.2)
+    a = loop_analysis(G, p, dt=dt)
+    Lz = sampled_pid(p, N=10.0, dt=dt) * control.c2d(control.tf(G[0, 0]), dt, "zoh")
+    w = np.logspace(-1, math.log10(math.pi / dt), 300001)
+    reference = np.min(np.abs(1 + np.asarray(Lz(np.exp(1j * w * dt))).ravel()))
+    assert a.stability_margin == pytest.approx(reference, abs=1e-7)
+    # the hold and the sampling bring L closer to -1 than the continuous loop
+    assert a.stability_margin < loop_analysis(G, p).stability_margin
+
+
+def test_sampled_loop_stability_is_decided_by_the_unit_circle(capsys):
+    # 1/(s+1)^3 under PID(1, 2, 0.5) at h = 0.3: stable below the sampled gain margin,
+    # unstable above it (the time-domain check: test_sampled_gain_margin_is_...)
+    p = PIDParameters(1.0, 2.0, 0.5)
+    gm = loop_analysis(LAG3, p, N=10.0, dt=0.3).gain_margin
+    below = loop_analysis(0.97 * gm * LAG3, p, N=10.0, dt=0.3)
+    above = loop_analysis(1.03 * gm * LAG3, p, N=10.0, dt=0.3)
+    assert below.stable and not above.stable
+    assert below.sampled and below.encirclements is None         # no Nyquist count
+    assert capsys.readouterr().out == ""
+    # integrator 1/s, P control K h = 2: closed loop z - 1 + K h = z + 1, a pole on |z| = 1
+    assert loop_analysis(control.tf([1], [1, 0]), PIDParameters(4.0, math.inf), dt=0.5,
+                         ).stable is False
+    with pytest.raises(ValueError, match="^dt must be positive"):
+        loop_analysis(LAG3, p, dt=0.0)
+
+
+# ----------------------------------------------------------------------------- pid_from_point
+
+@pytest.mark.parametrize("pm", [0.5, 89.5])
+def test_pid_from_point_accepts_the_open_interval(pm):
+    # Θ = 0 (arg G = -180° + φ_M): K = 1/|G|, x = sqrt(1/β) (eqs. 10, 15)
+    g = 0.5 * cmath.exp(1j * math.radians(-180.0 + pm))
+    p = sinewave.pid_from_point(g, 2.0, pm)
+    assert p.K == pytest.approx(2.0, rel=1e-12)
+    assert p.Td * 2.0 == pytest.approx(0.5, rel=1e-12)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(phase_margin=90.5), "^phase_margin must lie in"),
+    (dict(phase_margin="50"), "^phase_margin must be a real"),
+    (dict(beta=-1.0), "^beta must be positive"),
+    (dict(omega=0.0), "^omega must be positive"),
+])
+def test_pid_from_point_names_bad_arguments(kwargs, match):
+    args = dict(g=0.5 * cmath.exp(-2.5j), omega=2.0, phase_margin=50.0) | kwargs
+    with pytest.raises((ValueError, TypeError), match=match):
+        sinewave.pid_from_point(**args)
+
+
+def test_pid_from_point_error_names_phase_margin():
+    # arg G = 0: Θ = -180° + 50° (eq. 17); the message names the angle given, phi_M
+    with pytest.raises(ValueError, match=r"no admissible PID .* and phase_margin=50 deg"):
+        sinewave.pid_from_point(1.0 + 0j, 1.0, 50.0)
+
+
+# ----------------------------------------------------------------------------- fit_sine
+# Docstring: c + a sin ωt + b cos ωt fitted to the last whole periods of the record, the
+# window [start, end) with end = t[-1] + h; default: all whole periods; fewest: min_periods.
+
+def test_fit_sine_window_is_the_last_whole_periods():
+    h, T = 0.01, 2.0                                   # 200 samples a period
+    t = np.arange(0, 601) * h                          # 0 .. 6.00 s: 3 periods and 1 sample
+    y = 1.5 + 0.7 * np.sin(math.pi * t + 0.4)
+    f = sinewave.fit_sine(t, y, math.pi)
+    assert f.periods == 3
+    assert f.start == pytest.approx(t[-1] + h - 3 * T, abs=1e-12) and f.start == t[1]
+    assert (f.amplitude, f.phase, f.offset) == pytest.approx((0.7, 0.4, 1.5), abs=1e-12)
+    assert f.residual_std < 1e-12                      # an exact sine leaves no residual
+    g = sinewave.fit_sine(t, y, math.pi, periods=1)
+    assert g.periods == 1 and g.start == t[401]
+    # exactly 2 whole periods (400 samples): enough for the default min_periods = 2
+    assert sinewave.fit_sine(t[:400], y[:400], math.pi).periods == 2
+    # a record that starts late: only its own length counts (t in absolute time)
+    late = 100.0 + t
+    f = sinewave.fit_sine(late, 1.5 + 0.7 * np.sin(math.pi * late + 0.4), math.pi)
+    assert f.periods == 3 and f.start == pytest.approx(100.01, abs=1e-9)
+    assert (f.amplitude, f.phase) == pytest.approx((0.7, 0.4), abs=1e-9)
+
+
+def test_fit_sine_needs_min_periods():
+    h = 0.01
+    t = np.arange(0, 399) * h                          # 1.99 + h = 3.99 s: one whole period
+    y = np.sin(math.pi * t)
+    with pytest.raises(ValueError, match="too few periods"):
+        sinewave.fit_sine(t, y, math.pi)               # default min_periods = 2
+    f = sinewave.fit_sine(t, y, math.pi, min_periods=1)
+    assert f.periods == 1 and f.amplitude == pytest.approx(1.0, abs=1e-12)
+    with pytest.raises(ValueError, match="^min_periods must be >= 1"):
+        sinewave.fit_sine(t, y, math.pi, min_periods=0)
+    with pytest.raises(ValueError, match="^periods must be >= 1"):
+        sinewave.fit_sine(t, y, math.pi, periods=0)
+    with pytest.raises(TypeError, match="^periods must be an integer"):
+        sinewave.fit_sine(t, y, math.pi, periods=1.0)
+    with pytest.raises(ValueError, match="^t must be finite"):
+        sinewave.fit_sine(np.append(t[:-1], np.nan), y, math.pi)
+    with pytest.raises(ValueError, match="^omega must be positive"):
+        sinewave.fit_sine(t, y, 0.0)
+    with pytest.raises(ValueError, match="^y must have 399 elements"):
+        sinewave.fit_sine(t, y[:-1], math.pi)
+    with pytest.raises(ValueError, match="too few periods"):
+        sinewave.fit_sine([0.0], [1.0], math.pi, min_periods=1)   # one sample: no period
+
+
+# ----------------------------------------------------------------------------- motor model
+# The module docstring's equations: amplifier Ta dua/dt = ka u - ua, armature
+# L di/dt = ua - R i - k w, shaft J dw/dt = k i - b w - T_L, filter Tf dy/dt = kt w - y, so
+#   Y/U   = ka/(Ta s + 1) · k/((L s + R)(J s + b) + k²) · kt/(Tf s + 1),
+#   Y/T_L = -(L s + R)/((L s + R)(J s + b) + k²) · kt/(Tf s + 1).
+
+@pytest.mark.parametrize("load", ["minimum", "maximum", 2.0])
+def test_motor_model_is_the_documented_physics(load):
+    p = sinewave.MotorParameters(R=1.5, L=0.03, k=0.4, J=0.08, b=0.02, J_load=0.05,
+                                 b_load=0.03, ka=3.0, Ta=0.02, kt=0.25, Tf=0.1)
+    z = sinewave.load_level(load)
+    J, b = p.J + z * p.J_load, p.b + z * p.b_load
+    P = sinewave.motor_model(load, parameters=p)
+    for w in (0.3, 3.0, 30.0):
+        s = 1j * w
+        core = (p.L * s + p.R) * (J * s + b) + p.k**2
+        sensor = p.kt / (p.Tf * s + 1)
+        gu = p.ka / (p.Ta * s + 1) * p.k / core * sensor
+        gd = -(p.L * s + p.R) / core * sensor
+        resp = np.asarray(P(s)).reshape(2)                   # (Y/U, Y/T_L); round-off only
+        assert resp[0] == pytest.approx(gu, rel=1e-10)
+        assert resp[1] == pytest.approx(gd, rel=1e-10)
+    assert list(P.input_labels) == ["u", "T_L"] and list(P.output_labels) == ["y"]
+    assert list(P.state_labels) == ["ua", "i", "w", "y"]
+    # the states at rest are (ua, i, w, y) = (ka u, (ua - k w)/R, y/kt, y)
+    u = 2.0
+    x = sinewave.steady_state(P, [u, 0.0])
+    ua = p.ka * u
+    w_ss = p.k * ua / (p.R * b + p.k**2)
+    np.testing.assert_allclose(x, [ua, (ua - p.k * w_ss) / p.R, w_ss, p.kt * w_ss], rtol=1e-12)
+    assert sinewave.operating_input(x[3], load=load, parameters=p) == pytest.approx(u, rel=1e-12)
+
+
+def test_operating_input_default_load_and_names():
+    # default load "medium" and no load torque: u = y / G(0) of the medium-load motor
+    gain = float(control.dcgain(sinewave.speed_transfer_function("medium")))
+    assert sinewave.operating_input(4.0) == pytest.approx(4.0 / gain, rel=1e-12)
+    with pytest.raises(TypeError, match="^y must be a real"):
+        sinewave.operating_input("4")
+    with pytest.raises(TypeError, match="^load_torque must be a real"):
+        sinewave.operating_input(4.0, load_torque=None)
+    with pytest.raises(TypeError, match="^load must be one of"):
+        sinewave.load_level(True)                        # a bool is not a load level
+    with pytest.raises(TypeError, match="^disturbance must be a real"):
+        sine_experiment(sinewave.motor_model(), 2.0, amplitude=1.0, disturbance="0")
+    with pytest.raises(TypeError, match="^disturbance must be a real"):
+        sine_experiment(LAG3, 2.0, amplitude=1.0, disturbance="0")

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from .. import _validate as v
 from ..pid import PIDParameters
@@ -87,8 +88,9 @@ def loop_analysis(plant, pid, *, N=10.0, dt=None):
                                              warn_nyquist=False).count)
         poles = control.feedback(L, 1).poles()
         stable = bool(np.all(poles.real < 0))
-        w = np.logspace(-3, 4, 20000)
-        Lw = pid.frequency_response(w, N=N) * frequency_response_of(G, w)
+
+        def loop_at(w):
+            return pid.frequency_response(w, N=N) * frequency_response_of(G, w)
     else:
         dt = v.positive(dt, "dt", what="sampling period, s")
         if N is None:
@@ -98,15 +100,18 @@ def loop_analysis(plant, pid, *, N=10.0, dt=None):
         poles = control.feedback(L, 1).poles()
         stable = bool(np.all(np.abs(poles) < 1))
         count = None
-        w = np.logspace(-3, math.log10(math.pi / dt), 20000)
-        Lw = (pid.frequency_response(w, N=N, dt=dt)
-              * np.asarray(Gd(np.exp(1j * w * dt)), dtype=complex).ravel())
+
+        def loop_at(w):
+            return (pid.frequency_response(w, N=N, dt=dt)
+                    * np.asarray(Gd(np.exp(1j * w * dt)), dtype=complex).ravel())
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")             # python-control notes on frequency ranges
         gm, pm, _, wpc, wgc, _ = control.stability_margins(L)
+    margin = _stability_margin(loop_at, (wpc, wgc),
+                               None if dt is None else math.log10(math.pi / dt))
     return LoopAnalysis(phase_margin=float(pm), gain_margin=float(gm),
                         omega_gain_crossover=float(wgc), omega_phase_crossover=float(wpc),
-                        stability_margin=float(np.min(np.abs(1 + Lw))), stable=stable,
+                        stability_margin=margin, stable=stable,
                         encirclements=count, sampled=dt is not None)
 
 
@@ -140,3 +145,24 @@ def sampled_pid(pid, *, N, dt):
     if Td > 0:
         C = C + control.tf([K * Td * N, -K * Td * N], [Td + N * dt, -Td], dt)   # backward D
     return C
+
+
+def _stability_margin(loop_at, crossovers, nyquist):
+    """min over ω of |1 + L(jω)|, `loop_at(w)` giving L on an array of frequencies.
+
+    A log grid of 20000 points per 7 decades covers 1e-3 rad/s to 1e4 rad/s (continuous)
+    or to the Nyquist frequency (log10 given as `nyquist`), widened to two decades
+    beyond the gain and phase crossovers, so that the result does not depend on the
+    loop's time scale; the grid minimum is then refined between its neighbours.
+    """
+    found = [math.log10(w) for w in crossovers if math.isfinite(w) and w > 0]
+    low = min([-3.0] + [x - 2.0 for x in found])
+    high = nyquist if nyquist is not None else max([4.0] + [x + 2.0 for x in found])
+    span = (4.0 if nyquist is None else nyquist) + 3.0        # the grid's span at low = -3
+    w = np.logspace(low, high, max(20000, math.ceil(20000 * (high - low) / span)))
+    distance = np.abs(1 + loop_at(w))
+    i = int(np.argmin(distance))
+    a, b = w[max(i - 1, 0)], w[min(i + 1, w.size - 1)]
+    best = minimize_scalar(lambda x: float(np.abs(1 + loop_at(np.array([x]))[0])),
+                           bounds=(a, b), method="bounded", options={"xatol": 1e-10 * b})
+    return float(min(distance[i], best.fun))
