@@ -21,6 +21,8 @@ e^{-0.3 s}/(s (s+1)); the final values of the paper design's disturbance respons
 D'(s) = D(s) +- 0.1 s^i.
 """
 
+import dataclasses
+
 import control
 import numpy as np
 import pytest
@@ -612,3 +614,60 @@ def test_stability_indices_input_rules():
         cdm.stability_indices([[1.0, 2.0, 3.0]])
     with pytest.raises(ValueError, match="p must have degree >= 2"):
         cdm.equivalent_time_constant([1.0, 2.0])
+
+
+# --- the design's loop transfer functions (Fig. 1, eqs. 7-8) --------------------------------
+
+def _at(tf, s):
+    return np.asarray(tf(s)).ravel()
+
+
+def test_design_transfer_functions_obey_the_loop_identities(paper):
+    s = np.array([0.1, 1.0, 3.0]) * 1j
+    N, D, A, B, P, F = paper.N, paper.D, paper.A, paper.B, paper.P, paper.F[0]
+    G = np.polyval(N, s) / np.polyval(D, s)
+    S, T = _at(paper.sensitivity, s), _at(paper.complementary_sensitivity, s)
+    L = _at(paper.loop, s)
+    # float rounding of a few polynomial evaluations: 1e-12
+    np.testing.assert_allclose(S + T, 1.0, rtol=0, atol=1e-12)           # D A + N B = P
+    np.testing.assert_allclose(T, L / (1.0 + L), rtol=1e-12)
+    np.testing.assert_allclose(L, G * _at(paper.controller, s), rtol=1e-12)  # N B / (D A)
+    np.testing.assert_allclose(_at(paper.controller, s), np.polyval(B, s) / np.polyval(A, s),
+                               rtol=1e-12)
+    y_r = _at(paper.reference_to_output, s)
+    np.testing.assert_allclose(y_r, F * np.polyval(N, s) / np.polyval(P, s), rtol=1e-12)
+    np.testing.assert_allclose(_at(paper.reference_to_control, s), y_r / G, rtol=1e-12)
+    np.testing.assert_allclose(_at(paper.disturbance_to_output, s), G * S, rtol=1e-12)
+    np.testing.assert_allclose(_at(paper.disturbance_to_control, s), -T, rtol=1e-12)
+    assert _at(paper.reference_to_output, np.array([0.0]))[0] == pytest.approx(1.0)  # eq. (8)
+
+
+def test_design_coefficient_views_and_residual(paper):
+    np.testing.assert_array_equal(paper.l, paper.A[::-1])                # l_0 .. l_p
+    np.testing.assert_array_equal(paper.k, paper.B[::-1])                # k_0 .. k_q
+    paper.l[:] = 0.0                                                     # a copy, not a view
+    paper.k[:] = 0.0
+    assert paper.A[0] > 0 and paper.B[0] > 0
+    assert paper.disturbance == "step"
+    # residual = max |P - P_T| / max |P_T|; max |P_T| = 1.6 (the s coefficient tau)
+    off = dataclasses.replace(paper, P=paper.P_target + np.array([0.0, 0.0, 0.0, 0.016, 0.0]))
+    assert off.residual == pytest.approx(0.01, rel=1e-12)
+    np.testing.assert_array_equal(paper.stability.p, paper.P)
+
+
+def test_peak_control_reads_the_step_control(paper):
+    # max |u| of the unit step through u/r = F D/P over 15 tau (default) on 4000 samples, the
+    # same signal step_response returns; it is at least the final value F D(0)/P(0) = 1
+    u = cdm.step_response(paper, t_final=15.0 * paper.tau, n=4000).u
+    assert cdm.peak_control(paper) == pytest.approx(np.max(np.abs(u)), rel=1e-12)
+    assert cdm.peak_control(paper) >= 1.0
+    short = cdm.step_response(paper, t_final=0.5, n=50).u
+    assert cdm.peak_control(paper, t_final=0.5, n=50) == pytest.approx(np.max(np.abs(short)))
+
+
+def test_discrete_controller_reset_restarts_the_sequence(paper):
+    c = cdm.DiscreteCDMController(paper, dt=0.1)
+    first = [c(1.0, 0.2) for _ in range(6)]
+    c.reset()
+    assert [c(1.0, 0.2) for _ in range(6)] == first
+    assert first[0] != first[-1]                                        # it has state
