@@ -183,6 +183,8 @@ def test_minimum_time_bad_input(kwargs, match):
                                          load=math.inf), "load must be finite"),
     (lambda: servo.studies.speedup_table(servo.studies.results_table([1.0]), target=0),
      "target must be positive"),
+    (lambda: servo.studies.step_responses(servo.linear_controller(), [1.0, 2.0], h=0.05,
+                                          seed=[1, 2, 3]), "seed must be an int or one seed"),
 ])
 def test_model_bad_input(call, match):
     with pytest.raises(ValueError, match=match):

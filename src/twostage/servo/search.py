@@ -84,10 +84,15 @@ def evaluate(controller, n_candidates, *, X=STEP_SIZES, h=H, noise_std=0.0, seed
     """Worst ratio, overshoot, activity and steady-state error of n candidates (one batch).
 
     `controller` is a batch controller for n_candidates * len(X) members, candidate
-    major (member i*len(X) + j = candidate i, move X[j]).
+    major (member i*len(X) + j = candidate i, move X[j]). Every candidate sees the
+    same sensor noise on move j (the noise of a single candidate's run with `seed`).
     """
     sizes = np.tile(np.asarray(X, dtype=float), n_candidates)
-    runs = step_responses(controller, sizes, h=h, noise_std=noise_std, seed=seed, load=load)
+    # every candidate meets the same noise on move j: the stream step_responses(.., X,
+    # seed=seed) gives its member j (not the stream of its place in the batch)
+    seeds = [np.random.SeedSequence(seed, spawn_key=(j,)) for _ in range(n_candidates)
+             for j in range(len(X))]
+    runs = step_responses(controller, sizes, h=h, noise_std=noise_std, seed=seeds, load=load)
     shape = (n_candidates, len(X))
 
     def worst(name):

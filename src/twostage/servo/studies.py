@@ -129,8 +129,9 @@ def step_responses(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, loa
         Plant time constant over the model's (1 = nominal).
     noise_std : float
         Sensor noise std, independent on position and velocity.
-    seed : int
-        Noise seed.
+    seed : int or sequence
+        Noise seed: move i draws from ``SeedSequence(seed, spawn_key=(i,))``; or one
+        seed (int or SeedSequence) per move.
     load : float
         Constant load on the motor during the whole run, in units of the control:
         the plant receives sat(v) + load (dy/dt = (sat(v) + load - y) / tau), so the
@@ -166,7 +167,13 @@ def step_responses(controller, X, *, h, mismatch=1.0, noise_std=0.0, seed=0, loa
     if not t_final > rest_window + h:
         raise ValueError(f"t_final must exceed rest_window + h, got {t_final!r}")
     noise_std = v.nonnegative(noise_std, "noise_std", what="sensor noise std")
-    seed = v.integer(seed, "seed")
+    if isinstance(seed, (list, tuple)):
+        if len(seed) != X.size:
+            raise ValueError(f"seed must be an int or one seed per move ({X.size}), "
+                             f"got {len(seed)} seeds")
+        seed = list(seed)
+    else:
+        seed = v.integer(seed, "seed")
     res = simulate_batch(servo_plant(tau=mismatch, substeps=substeps), controller, t_final, dt=h,
                          x0=np.zeros((X.size, 2)), reference=np.outer(X, np.ones(
                              int(math.floor(t_final / h + 1e-9)) + 1)),

@@ -1,0 +1,121 @@
+"""The servo chapter's tuning searches on small grids, against direct runs of each candidate.
+
+The chapter's grids run in the slow test of tests/test_servo_method.py. Here every
+column of a search table is recomputed from its definition (twostage.servo.search
+module docstring) with the real controllers: the saturated PD for search_pd and the
+structure-1b two-stage controller (not the search's vectorised twin) for
+search_two_stage. Equality is exact up to 1e-12: the same simulation runs either way,
+only batched differently.
+"""
+
+import itertools
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from twostage import servo
+from twostage.servo import method, search, studies
+
+H = 0.05
+X = studies.STEP_SIZES
+
+
+def _worst(runs, name):
+    return max(getattr(r, name) for r in runs)
+
+
+def test_search_pd_table_is_the_direct_runs():
+    Kp, Kd = (0.5, 0.7, 15.0), (0.32, 4.8)
+    res = search.search_pd(Kp, Kd, activity_max=0.5)
+    assert list(res.table[["Kp", "Kd"]].itertuples(index=False, name=None)) == list(
+        itertools.product(Kp, Kd))
+    for _, row in res.table.iterrows():
+        nominal = studies.step_responses(method.SaturatedPD(row.Kp, row.Kd), X, h=H)
+        noisy = studies.step_responses(method.SaturatedPD(row.Kp, row.Kd), X, h=H,
+                                       noise_std=search.NOISE_STD, seed=0)
+        over, act = row["max overshoot"], row["max activity (noise)"]
+        assert row["worst ratio"] == pytest.approx(_worst(nominal, "ratio"), abs=1e-12)
+        assert over == pytest.approx(_worst(nominal, "overshoot"), abs=1e-12)
+        assert act == pytest.approx(_worst(noisy, "activity"), abs=1e-12)
+        assert row["feasible"] == (over <= 0.02 and act <= 0.5)
+    ok = res.table[res.table["feasible"]]
+    assert res.worst_ratio == ok["worst ratio"].min()
+    assert (res.best["Kp"], res.best["Kd"]) == (0.7, 0.32)     # the chapter's fair PD
+    # without the noise constraint the activity is not computed and high gain wins
+    fast = search.search_pd(Kp, Kd)
+    assert fast.table["max activity (noise)"].isna().all()
+    assert (fast.best["Kp"], fast.best["Kd"]) == (15.0, 4.8)
+    assert fast.worst_ratio < 1.0 < res.worst_ratio
+
+
+def test_best_breaks_ties_by_grid_order_and_refuses_an_empty_set():
+    table = pd.DataFrame({"a": [2.0, 1.0, 3.0], "worst ratio": [1.5, 1.5, 1.0],
+                          "feasible": [True, True, False]})
+    res = search._best(table, ["a"])
+    assert res.best == {"a": 1.0} and res.worst_ratio == 1.5     # tie: smaller a first
+    with pytest.raises(ValueError, match="no candidate of the grid meets the constraints"):
+        search._best(table.assign(feasible=False), ["a"])
+    with pytest.raises(ValueError, match="no candidate"):
+        search.search_pd((0.7,), (0.32,), overshoot_max=1e-6)
+
+
+@pytest.fixture(scope="module")
+def small_two_stage():
+    grid = {"Ki": (0.0, 0.2), "e_small": (0.02,), "e_large": (0.04, 0.1),
+            "v_small": (0.01,), "v_large": (0.05, 0.3), "lookahead": (2.0,)}
+    return search.search_two_stage(grid, Kp=0.7, Kd=0.32)
+
+
+def test_search_two_stage_table_is_the_real_structure(small_two_stage):
+    table = small_two_stage.table
+    assert len(table) == 8
+    for _, row in table.iterrows():
+        gains = method.TwoStageGains(Kp=0.7, Ki=row.Ki, Kd=0.32, e_small=row.e_small,
+                                     e_large=row.e_large, v_small=row.v_small,
+                                     v_large=row.v_large)
+
+        def runs(**kw):
+            c = servo.two_stage_controller(gains=gains, lookahead=row.lookahead)
+            out = studies.step_responses(c, X, h=H, **kw)
+            gate = c.structure.record().weights[1]               # (B, k)
+            return out, np.count_nonzero((gate > 0) & (gate < 1), axis=-1).min()
+
+        nominal, blend = runs()
+        noisy, _ = runs(noise_std=search.NOISE_STD, seed=0)
+        loaded, _ = runs(load=search.LOAD)
+        over, quiet = row["max overshoot"], row["max activity"]
+        noise, load = row["max activity (noise)"], row["max error (load)"]
+        assert row["worst ratio"] == pytest.approx(_worst(nominal, "ratio"), abs=1e-12)
+        assert over == pytest.approx(_worst(nominal, "overshoot"), abs=1e-12)
+        assert quiet == pytest.approx(_worst(nominal, "activity"), abs=1e-12)
+        assert noise == pytest.approx(_worst(noisy, "activity"), abs=1e-12)
+        assert row["min blend samples"] == blend
+        assert load == pytest.approx(_worst(loaded, "steady_state_error"), abs=1e-12)
+        assert row["feasible"] == (over <= 0.02 and quiet <= 0.1 and blend >= search.BLEND_MIN
+                                   and noise <= 0.5 and load <= 0.002)
+    # K_i = 0 leaves the load's offset; the narrow velocity zone does not blend
+    assert not table[table["Ki"] == 0.0]["feasible"].any()
+    assert (table[table["Ki"] == 0.0]["max error (load)"] > 0.02).all()
+    assert (table[table["v_large"] == 0.05]["min blend samples"] < search.BLEND_MIN).all()
+
+
+def test_search_two_stage_picks_the_chapter_set(small_two_stage):
+    best = small_two_stage.best
+    gains, lookahead = search.gains_from(best, Kp=0.7, Kd=0.32)
+    assert lookahead == servo.TWO_STAGE_LOOKAHEAD
+    for name in ("Kp", "Ki", "Kd", "e_small", "e_large", "v_small", "v_large"):
+        assert getattr(gains, name) == getattr(servo.TWO_STAGE, name), name
+
+
+def test_search_two_stage_constraints_are_applied(small_two_stage):
+    """Loosening or dropping one constraint changes feasibility exactly as its column says."""
+    grid = {"Ki": (0.0, 0.2), "e_small": (0.02,), "e_large": (0.1,), "v_small": (0.01,),
+            "v_large": (0.05, 0.3), "lookahead": (2.0,)}
+    loose = search.search_two_stage(grid, Kp=0.7, Kd=0.32, blend_min=0, load_error_max=1.0)
+    t = loose.table
+    assert t["feasible"].equals((t["max overshoot"] <= 0.02) & (t["max activity"] <= 0.1)
+                                & (t["max activity (noise)"] <= 0.5))
+    assert t["feasible"].sum() > small_two_stage.table["feasible"].sum() - 1
+    with pytest.raises(ValueError, match="blend_min"):
+        search.search_two_stage(grid, Kp=0.7, Kd=0.32, blend_min=-1)
