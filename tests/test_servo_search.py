@@ -67,6 +67,14 @@ def small_two_stage():
     return search.search_two_stage(grid, Kp=0.7, Kd=0.32)
 
 
+def _two_stage_runs(gains, lookahead, **kw):
+    """The real structure 1b on every move, and its fewest blend samples over the moves."""
+    c = servo.two_stage_controller(gains=gains, lookahead=lookahead)
+    out = studies.step_responses(c, X, h=H, **kw)
+    gate = c.structure.record().weights[1]                       # (B, k)
+    return out, np.count_nonzero((gate > 0) & (gate < 1), axis=-1).min()
+
+
 def test_search_two_stage_table_is_the_real_structure(small_two_stage):
     table = small_two_stage.table
     assert len(table) == 8
@@ -75,15 +83,9 @@ def test_search_two_stage_table_is_the_real_structure(small_two_stage):
                                      e_large=row.e_large, v_small=row.v_small,
                                      v_large=row.v_large)
 
-        def runs(**kw):
-            c = servo.two_stage_controller(gains=gains, lookahead=row.lookahead)
-            out = studies.step_responses(c, X, h=H, **kw)
-            gate = c.structure.record().weights[1]               # (B, k)
-            return out, np.count_nonzero((gate > 0) & (gate < 1), axis=-1).min()
-
-        nominal, blend = runs()
-        noisy, _ = runs(noise_std=search.NOISE_STD, seed=0)
-        loaded, _ = runs(load=search.LOAD)
+        nominal, blend = _two_stage_runs(gains, row.lookahead)
+        noisy, _ = _two_stage_runs(gains, row.lookahead, noise_std=search.NOISE_STD, seed=0)
+        loaded, _ = _two_stage_runs(gains, row.lookahead, load=search.LOAD)
         over, quiet = row["max overshoot"], row["max activity"]
         noise, load = row["max activity (noise)"], row["max error (load)"]
         assert row["worst ratio"] == pytest.approx(_worst(nominal, "ratio"), abs=1e-12)
