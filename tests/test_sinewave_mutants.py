@@ -23,6 +23,7 @@ import math
 import control
 import numpy as np
 import pytest
+from scipy.optimize import minimize_scalar
 
 from twostage import sinewave
 from twostage.pid import DiscretePID, PIDParameters
@@ -452,8 +453,8 @@ def test_loop_analysis_does_not_depend_on_the_time_scale(T):
 @pytest.mark.parametrize("dt", [0.01, 0.05])
 def test_sampled_stability_margin_is_min_distance_of_the_sampled_loop(dt):
     # min over 0 < ω <= π/h of |1 + C(e^{jωh}) G_d(e^{jωh})|, with C(z) from sampled_pid and
-    # G_d the ZOH motor, evaluated as transfer functions on a dense grid around the minimum
-    # (grid step 1e-5 relative: error of the reference ~1e-9)
+    # G_d the ZOH motor, evaluated as one transfer function on a dense grid (grid step 3e-5
+    # relative; the polynomial product loses ~2e-8 near z = 1: tolerance 1e-7)
     G, p = sinewave.motor_model("medium"), PIDParameters(6.0, 0.8, 0.2)
     a = loop_analysis(G, p, dt=dt)
     Lz = sampled_pid(p, N=10.0, dt=dt) * control.c2d(control.tf(G[0, 0]), dt, "zoh")
@@ -605,3 +606,32 @@ def test_operating_input_default_load_and_names():
         sine_experiment(sinewave.motor_model(), 2.0, amplitude=1.0, disturbance="0")
     with pytest.raises(TypeError, match="^disturbance must be a real"):
         sine_experiment(LAG3, 2.0, amplitude=1.0, disturbance="0")
+
+
+@pytest.mark.parametrize("load, dt", [("maximum", None), ("medium", 0.01)])
+def test_stability_margin_is_the_minimum_not_a_grid_value(load, dt):
+    # min over ω of |1 + L(jω)| (docstring), found here from the controller's and the
+    # plant's transfer functions (evaluated apart: their product as one polynomial ratio
+    # loses 2e-8 near z = 1) by a dense grid and a bounded scalar minimisation: both sides
+    # agree to 1e-10, while a 20000-point log grid alone is off by ~4e-8 for these loops
+    G, p = sinewave.motor_model(load), PIDParameters(3.0, 1.0, 0.12)
+    a = loop_analysis(G, p, dt=dt)
+    Gs = control.tf(G[0, 0])
+    if dt is None:
+        C, P, top = control.tf(p.transfer_function(N=10.0)), Gs, 1e3
+        def point(w):
+            return 1j * w
+    else:
+        C, P, top = sampled_pid(p, N=10.0, dt=dt), control.c2d(Gs, dt, "zoh"), math.pi / dt
+        def point(w):
+            return np.exp(1j * w * dt)
+
+    def dist(w):
+        x = point(np.atleast_1d(w))
+        return np.abs(1 + np.asarray(C(x)).ravel() * np.asarray(P(x)).ravel())
+
+    w = np.logspace(-1, math.log10(top), 4001)
+    i = int(np.argmin(dist(w)))
+    best = minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
+                           method="bounded", options={"xatol": 1e-12})
+    assert a.stability_margin == pytest.approx(best.fun, abs=1e-10)
