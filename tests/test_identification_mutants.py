@@ -15,18 +15,25 @@ tank step test, du = 2 %               the linearisation at 50 %, eq. (5): 1.7, 
                                        O(dy / y*) ~ 7 %: 5 % accepted on k and T_Z)
 manual output of the step test         u0 = u*(50 %) before t_p, u0 + du from t_p on
 tank above its rim                     static gain 0 (the level cannot rise further)
+two-point times of an FOPDT            t_1 = t_p + T_0 + T_Z ln 2, t_2 = t_p + T_0 + T_Z
+                                       (paper eqs. 1-2 solved for t_1, t_2)
+record jumping past 100 % between two  crossing interpolated linearly in z (ln(1 - z) is
+samples                                undefined at z >= 1)
 =====================================  ======================================================
 """
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 
 from twostage.identification import (
+    FOPDT,
     REFERENCE_MODEL,
     autotune,
     identify_tangent,
+    identify_two_point,
     lab_tank,
     tangent_fit,
     two_point_fit,
@@ -105,3 +112,47 @@ def test_tank_static_gain_is_zero_above_the_rim():
     g = tank.static_gain(np.array([u, 50.0]))
     assert g[0] == 0.0 and g.dtype == float and g[1] > 0.0
     assert tank.static_gain(100.0) == 0.0
+
+
+def test_two_point_times_and_fields_of_an_fopdt():
+    t = np.arange(0.0, 800.0, 0.5)
+    y = 50.0 + REFERENCE_MODEL.step_response(t, t_step=10.0, du=10.0)
+    f = two_point_fit(t, y, 10.0, 10.0, y_final=67.0, dead_time="printed")
+    # ln(1 - z) interpolation is exact for the first-order rise: rounding only
+    assert f.t1 == pytest.approx(10.0 + 6.0 + 64.5 * math.log(2.0), abs=1e-8)
+    assert f.t2 == pytest.approx(10.0 + 6.0 + 64.5, abs=1e-8)
+    assert f.t_aux == pytest.approx(16.0, abs=1e-8) and f.dead_time == "printed"
+    assert f.baseline == 50.0 and f.final == 67.0
+
+
+@pytest.mark.parametrize("K, T, L", [(2.0, 0.5, 0.3), (1.0, 0.8, 0.0)])
+def test_two_point_recovers_short_time_constants_and_delays(K, T, L):
+    # T_Z < 1 s and T_0 < 1 s are valid models (dt = 0.01 s, delay a whole number of samples)
+    t = np.arange(0.0, 20.0, 0.01)
+    y = FOPDT(K, T, L).step_response(t, t_step=1.0, du=1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                                  # no warning either
+        m = identify_two_point(t, y, 1.0, 1.0, y_final=K)
+    assert m.time_constant == pytest.approx(T, rel=1e-9)
+    assert m.delay == pytest.approx(L, abs=1e-9)
+
+
+def test_two_point_crossing_past_the_final_value_is_linear():
+    # z = 0, 0, 0, 1.2, 1, ...: both levels are crossed between t = 2 and t = 3, where
+    # ln(1 - z) does not exist; linear interpolation: t = 2 + level / 1.2
+    t = np.arange(0.0, 10.0, 1.0)
+    z = np.array([0.0, 0.0, 0.0, 1.2, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+    f = two_point_fit(t, z, 1.0, 1.0, y_final=1.0)
+    assert f.t1 == pytest.approx(2.0 + 0.5 / 1.2)
+    assert f.t2 == pytest.approx(2.0 + (1.0 - math.exp(-1.0)) / 1.2)
+
+
+def test_negative_two_point_dead_time_warns_at_the_caller():
+    # the response starts 2 s before the declared step: the dead time t - t_p is negative,
+    # set to 0 with a warning attributed to the caller (stacklevel)
+    t = np.arange(0.0, 200.0, 0.5)
+    y = FOPDT(1.0, 10.0, 0.0).step_response(t, t_step=8.0, du=1.0)
+    with pytest.warns(UserWarning, match="dead time .* is negative") as record:
+        m = identify_two_point(t, y, 10.0, 1.0, y_final=1.0)
+    assert m.delay == 0.0
+    assert record[0].filename == __file__
