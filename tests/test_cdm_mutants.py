@@ -671,3 +671,72 @@ def test_discrete_controller_reset_restarts_the_sequence(paper):
     c.reset()
     assert [c(1.0, 0.2) for _ in range(6)] == first
     assert first[0] != first[-1]                                        # it has state
+
+
+# --- polynomial algebra entry points ---------------------------------------------------------
+
+def test_target_polynomial_validates_its_own_arguments():
+    with pytest.raises(ValueError, match="tau must be positive"):
+        cdm.target_polynomial(0.0, [2.0])
+    with pytest.raises(ValueError, match="a0 must be positive"):
+        cdm.target_polynomial(1.0, [2.0], a0=-1.0)
+    with pytest.raises(ValueError, match="gamma must be positive"):
+        cdm.target_polynomial(1.0, [2.0, 0.0])
+    with pytest.raises(ValueError, match="gamma must be one-dimensional"):
+        cdm.target_polynomial(1.0, [[2.0, 2.0]])
+    with pytest.raises(ValueError, match="gamma must be positive"):
+        cdm.stability_limits([2.0, -1.0])
+
+
+def test_standard_gamma_small_degrees():
+    # eq. (5): gamma_1 = 2.5, the others 2; n = 1 has no index, n = 2 only gamma_1
+    assert cdm.standard_gamma(1).size == 0
+    assert cdm.standard_gamma(2).tolist() == [2.5]
+    assert cdm.standard_gamma(3).tolist() == [2.5, 2.0]
+
+
+def test_routh_hurwitz_degenerate_inputs():
+    assert cdm.routh_hurwitz([5.0])                                   # no roots at all
+    assert cdm.routh_hurwitz([0.0, 1.0, 2.0]) and cdm.routh_hurwitz([-1.0, -3.0, -2.0])
+    assert not cdm.routh_hurwitz([1.0, 2.0, 0.0])                     # root at s = 0
+    assert not cdm.routh_hurwitz([1.0, -3.0, 2.0])                    # roots 1 and 2
+    with pytest.raises(ValueError, match="p must be one-dimensional"):
+        cdm.routh_hurwitz([[1.0, 2.0]])
+
+
+def test_plant_polynomials_drop_leading_zeros():
+    N, D = cdm.plant_polynomials(control.tf([0.0, 0.0, 2.0], [0.0, 1.0, 3.0, 2.0]))
+    assert N.tolist() == [2.0] and D.tolist() == [1.0, 3.0, 2.0]
+
+
+# --- design: the documented scalings and the balanced solve ----------------------------------
+
+def test_design_a0_scales_the_controller_and_not_the_loop(paper):
+    d2 = cdm.design(PAPER_G, settling_time=4.0, a0=2.0)
+    for name in ("A", "B", "F", "P", "P_target"):
+        np.testing.assert_allclose(getattr(d2, name), 2.0 * getattr(paper, name), rtol=1e-12)
+    assert d2.a0 == 2.0 and isinstance(d2.a0, float)
+    s = np.array([0.3j, 1.0j])
+    np.testing.assert_allclose(_at(d2.loop, s), _at(paper.loop, s), rtol=1e-12)
+
+
+def test_design_settling_ratio_and_gamma_copy():
+    d = cdm.design(PAPER_G, settling_time=6.0, settling_ratio=3.0)      # eq. (4): 6 / 3
+    assert d.tau == 2.0 and isinstance(d.tau, float)
+    g = np.array([2.5, 2.0, 2.0])
+    d = cdm.design(PAPER_G, tau=1.0, gamma=g)
+    g[0] = 9.0                                                          # the caller's array
+    assert d.gamma.tolist() == [2.5, 2.0, 2.0]
+    np.testing.assert_allclose(d.gamma_star, cdm.stability_limits([2.5, 2.0, 2.0]))
+    assert d.P.size == 5 and d.degrees.degree_P == 4
+
+
+@pytest.mark.parametrize("tau", [0.01, 0.1, 10.0, 100.0])
+@pytest.mark.parametrize("disturbance", ["none", "step", "ramp"])
+def test_design_reproduces_its_target_across_time_scales(tau, disturbance):
+    # the target's coefficients span tau^n (1e-10 .. 1e10 for the ramp structure, n = 5);
+    # balancing s = w0 sigma keeps every coefficient of D A + N B = P_T to relative
+    # rounding (we measure <= 2e-11 here; 1e-9 allowed)
+    d = cdm.design(PAPER_G, tau=tau, disturbance=disturbance)
+    np.testing.assert_allclose(d.P, d.P_target, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(d.P[-1], d.F[0] * d.N[-1], rtol=1e-12)     # eq. (8)
