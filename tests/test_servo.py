@@ -32,12 +32,20 @@ import math
 import casadi
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from twostage import servo
 from twostage.servo import model, optimal
 from twostage.symbolic import CASADI
 
 T_STAR = {0.5: 1.473809, 1.0: 2.170077, 2.0: 3.314909, 5.0: 6.382917}   # derivation, 6 dp
+
+
+@pytest.fixture(autouse=True)
+def _fresh_solvers():
+    """Each test builds its IPOPT solvers anew (minimum_time caches them per process), so
+    every test exercises the NLP construction and not a solver left by an earlier test."""
+    optimal._solver.cache_clear()
 T_SWITCH_1 = 1.585039                                                  # X = 1, 6 dp
 
 
@@ -82,6 +90,33 @@ def test_analytic_minimum_time_switch_and_general_start():
     move = model.optimal_move(2.0)
     x, y = move.state(0.7)
     assert model.minimum_time_analytic(x, y) == pytest.approx(move.T - 0.7, abs=1e-9)
+
+
+def test_optimal_move_state_and_control_follow_eq3():
+    """state(t) is the exact solution of (3) under control(t): checked with solve_ivp."""
+    move = model.optimal_move(1.5)
+    t1, T = move.t_switch, move.T
+    assert move.control([0.0, t1 - 1e-9]).tolist() == [1.0, 1.0]
+    assert move.control([t1, T - 1e-9]).tolist() == [-1.0, -1.0]
+    assert move.control([T, T + 1.0]).tolist() == [0.0, 0.0]
+    t = np.array([0.0, 0.3, t1, 0.5 * (t1 + T), T])
+    sol = solve_ivp(lambda tt, z: servo.servo_rhs(z, np.array([1.0 if tt < t1 else -1.0])),
+                    (0.0, T), [-1.5, 0.0], t_eval=t, rtol=1e-12, atol=1e-13,
+                    first_step=1e-4, max_step=0.01)
+    assert np.abs(move.state(t) - sol.y).max() < 1e-7       # the integrator's error at the kink
+    assert move.state([-1.0]).ravel().tolist() == [-1.5, 0.0]        # the start before 0
+    assert np.abs(move.state([T + 2.0]).ravel()).max() < 1e-12       # at rest in the origin
+
+
+def test_phase_trajectory_from_a_moving_start():
+    """Eq. (4) from (x0, y0) with y0 != 0 against solve_ivp, for both controls."""
+    for u, y0, y_end in ((1, -0.4, 0.6), (-1, 0.7, -0.3)):
+        sol = solve_ivp(lambda tt, z, u=u: servo.servo_rhs(z, np.array([float(u)])),
+                        (0.0, 20.0), [0.3, y0], rtol=1e-12, atol=1e-13, dense_output=True,
+                        events=lambda tt, z, y_end=y_end: z[1] - y_end)
+        t = np.linspace(0.0, sol.t_events[0][0], 7)
+        x, y = sol.sol(t)
+        assert np.abs(model.phase_trajectory(0.3, y0, u, y) - x).max() < 1e-9
 
 
 def test_servo_rhs_numpy_equals_casadi_and_plant_rk4_is_exact():
@@ -174,10 +209,19 @@ def test_minimum_time_bad_input(kwargs, match):
     (lambda: servo.ideal_response(math.inf), "must be finite"),
     (lambda: model.settling_time_bound(0.0), "X must be positive"),
     (lambda: model.settling_time_bound(1.0, band=1.0), "band must be below 1"),
+    (lambda: model.settling_time_bound(1.0, band=1.5), "band must be below 1"),
     (lambda: model.settling_time_bound(1.0, band=0.0), "band must be positive"),
     (lambda: model.settling_time_bound(1.0, tau=0.0), "tau must be positive"),
     (lambda: optimal.minimum_settling_time(-1.0), "X must be positive"),
-    (lambda: optimal.minimum_settling_time(1.0, band=2.0), "band must be below 1"),
+    (lambda: optimal.minimum_settling_time(1.0, band=1.0), "band must be below 1"),
+    (lambda: optimal.minimum_settling_time(1.0, band=1.5), "band must be below 1"),
+    (lambda: optimal.minimum_settling_time(1.0, band=0.0), "band must be positive"),
+    (lambda: optimal.minimum_settling_time(1.0, tau=0.0), "tau must be positive"),
+    (lambda: optimal.minimum_settling_time(1.0, substeps=0), "substeps must be >= 1"),
+    (lambda: optimal.minimum_settling_time(1.0, tol=0.0), "tol must be positive"),
+    (lambda: optimal.minimum_settling_time(1.0, max_iter=0), "max_iter must be >= 1"),
+    (lambda: model.phase_trajectory(math.nan, 0.0, 1, 0.5), "x0 must not be NaN"),
+    (lambda: model.phase_trajectory(0.0, math.nan, 1, 0.5), "y0 must not be NaN"),
     (lambda: optimal.minimum_settling_time(1.0, N=1), "N must be >= 2"),
     (lambda: servo.studies.step_response(servo.linear_controller(), 1.0, h=0.05,
                                          load=math.inf), "load must be finite"),
@@ -205,6 +249,18 @@ def test_settling_time_bound_is_the_casadi_minimum_to_the_safe_set(X):
     assert r.success
     assert -1e-6 < r.T - bound < 1e-4
     assert bound < model.minimum_time_analytic(-X)
+
+
+def test_minimum_settling_time_defaults_and_failure():
+    r = optimal.minimum_settling_time(2.0)
+    same = optimal.minimum_settling_time(2.0, band=0.02, N=100, tau=1.0, substeps=4, tol=1e-10)
+    assert r.T == same.T and r.N == 100 and r.x.shape == (2, 101)
+    slow = optimal.minimum_settling_time(4.0, tau=2.0, N=100)       # tau rescales: T(2X; 2)
+    assert slow.T == pytest.approx(2 * r.T, rel=1e-6)                # = 2 T(X; 1)
+    with pytest.raises(optimal.MinimumTimeError, match="to the band"):
+        optimal.minimum_settling_time(2.0, max_iter=2)
+    failed = optimal.minimum_settling_time(2.0, max_iter=2, raise_on_failure=False)
+    assert not failed.success and "Maximum_Iterations" in failed.message
 
 
 def test_settling_time_bound_derivation():

@@ -28,7 +28,7 @@ import functools
 import math
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.special import lambertw
 
 from .. import _validate as v
 from ..simulate import NonlinearPlant
@@ -186,11 +186,20 @@ def minimum_time_analytic(x0, y0=0.0, *, tau=1.0):
 
 
 def _stopping_distance_inverse(c):
-    """The velocity y >= 0 whose stopping distance at u = -1, y - ln(1 + y), is c >= 0."""
-    if c == 0:
-        return 0.0
-    # y - ln(1 + y) increases on y > 0 and exceeds c at y = 2c + 2 (c + 2 > ln(2c + 3))
-    return brentq(lambda y: y - math.log1p(y) - c, 0.0, 2.0 * c + 2.0, xtol=1e-15, rtol=1e-15)
+    """The velocity y > 0 whose braking distance at u = -1, y - ln(1 + y), is c > 0.
+
+    With z = 1 + y: z e^(-z) = e^(-(1 + c)), z > 1, so z = -W_(-1)(-e^(-(1 + c))) on
+    the lower branch of Lambert's W (scipy.special.lambertw): closed form, no root search.
+    """
+    return float(-1.0 - lambertw(-math.exp(-1.0 - c), k=-1).real)
+
+
+def _accelerating_time(distance):
+    """The time t > 0 in which u = +1 from rest covers `distance` > 0: t - 1 + e^(-t) = d.
+
+    With q = t - (1 + d): q e^q = -e^(-(1 + d)), q in (-1, 0), so q = W_0(-e^(-(1 + d))).
+    """
+    return float(1.0 + distance + lambertw(-math.exp(-1.0 - distance), k=0).real)
 
 
 def settling_time_bound(X, *, band=0.02, tau=1.0):
@@ -243,9 +252,7 @@ def settling_time_bound(X, *, band=0.02, tau=1.0):
     y_1 = math.sqrt(1.0 - math.exp(-(X + w)))          # switch velocity of the move to (w, 0)
     if y_c < y_1:                                      # the braking curve reaches the edge
         return minimum_time_analytic(-(X + w)) - math.log1p(y_c)
-    # u = +1 from rest: x(t) + X = t - 1 + e^(-t); reach -w
-    gap = X - w
-    return brentq(lambda t: t - 1.0 + math.exp(-t) - gap, 0.0, gap + 1.0, xtol=1e-15)
+    return _accelerating_time(X - w)                    # u = +1 from rest to x = -w
 
 
 class OptimalMove:
@@ -270,15 +277,15 @@ class OptimalMove:
         self.T = self.X + 2.0 * math.log1p(self.y_switch)
 
     def state(self, t):
-        """Position and velocity at times t (array), shape (2, n); at rest after T."""
+        """Position and velocity at times t (array), shape (2, n): the start before 0, at
+        rest in the origin after T."""
         t = np.clip(np.asarray(t, dtype=float), 0.0, self.T)
         t1 = self.t_switch
-        first = t <= t1
-        s = np.where(first, 0.0, t - t1)
+        s = np.maximum(t - t1, 0.0)                              # time since the switch
         y_acc = -np.expm1(-np.minimum(t, t1))                    # u = +1 from rest
         x_acc = -self.X + np.minimum(t, t1) - y_acc
-        y = np.where(first, y_acc, -1.0 + (1.0 + self.y_switch) * np.exp(-s))   # u = -1
-        x = np.where(first, x_acc, x_acc + (-s + (1.0 + self.y_switch) * -np.expm1(-s)))
+        y = np.where(t <= t1, y_acc, -1.0 + (1.0 + self.y_switch) * np.exp(-s))   # u = -1
+        x = x_acc + (-s + (1.0 + self.y_switch) * -np.expm1(-s))  # the second term is 0 at s = 0
         return np.stack([x, y])
 
     def control(self, t):

@@ -32,7 +32,7 @@ import numpy as np
 from .. import _validate as v
 from ..simulate import simulate_batch
 from .method import TimeOptimalLaw
-from .model import minimum_time_analytic, servo_plant
+from .model import servo_plant
 
 __all__ = ["MinimumTimeResult", "MinimumTimeError", "minimum_time", "minimum_settling_time"]
 
@@ -299,8 +299,3 @@ def _unpack(w, N):
     Z = w[1:1 + 2 * (N + 1)].reshape(N + 1, 2).T
     U = w[1 + 2 * (N + 1):]
     return T, Z, U
-
-
-def analytic_gap(result, x0, y0=0.0):
-    """T_N - T* of a solved result against :func:`twostage.servo.model.minimum_time_analytic`."""
-    return result.T - minimum_time_analytic(x0, y0)
