@@ -740,3 +740,29 @@ def test_design_reproduces_its_target_across_time_scales(tau, disturbance):
     d = cdm.design(PAPER_G, tau=tau, disturbance=disturbance)
     np.testing.assert_allclose(d.P, d.P_target, rtol=1e-9, atol=0)
     np.testing.assert_allclose(d.P[-1], d.F[0] * d.N[-1], rtol=1e-12)     # eq. (8)
+
+
+# --- coefficient variation ranges: the cubic closed form ------------------------------------
+# s^3 + a_2 s^2 + a_1 s + a_0 is Hurwitz iff a_2 a_1 > a_0 (all positive): a_0 -> k a_0 stays
+# stable for 0 < k < a_2 a_1 / a_0, so the range is (0, a_2 a_1 / a_0); bisection to rtol 1e-6
+
+@pytest.mark.parametrize("a2, expected", [(1.02, 1.02), (1.5, 1.5), (1000.5, np.inf),
+                                          (999.5, 999.5)])
+def test_coefficient_variation_range_of_a0_in_a_cubic(a2, expected):
+    # 1.02: below the first scan point 1e3^(1/199) = 1.035, found between k = 1 and it;
+    # 1000.5: stable up to the default k_max = 1e3, reported as inf (docstring)
+    lo, hi = cdm.coefficient_variation_range([1.0, a2, 1.0, 1.0], 0)
+    assert lo == 0.0
+    assert hi == pytest.approx(expected, rel=2e-6)
+    if np.isinf(expected):
+        hi = cdm.coefficient_variation_range([1.0, a2, 1.0, 1.0], 0, k_max=2000.0)[1]
+        assert hi == pytest.approx(a2, rel=2e-6)
+
+
+def test_coefficient_variation_range_validation():
+    with pytest.raises(ValueError, match="p must be one-dimensional"):
+        cdm.coefficient_variation_range([[1.0, 2.0, 1.0]], 0)
+    with pytest.raises(ValueError, match="i must be >= 0"):
+        cdm.coefficient_variation_range([1.0, 2.0, 1.0], -1)
+    with pytest.raises(TypeError, match="i must be an integer"):
+        cdm.coefficient_variation_range([1.0, 2.0, 1.0], 0.5)
