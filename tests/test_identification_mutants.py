@@ -156,3 +156,27 @@ def test_negative_two_point_dead_time_warns_at_the_caller():
         m = identify_two_point(t, y, 10.0, 1.0, y_final=1.0)
     assert m.delay == 0.0
     assert record[0].filename == __file__
+
+
+def test_two_point_crossings_of_an_ideal_step():
+    # z jumps 0 -> 1 exactly between t = 2 and t = 3: ln(1 - z) is -inf at z = 1, so the
+    # crossings are linear in that interval: t = 2 + level
+    t = np.arange(0.0, 10.0, 1.0)
+    z = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+    f = two_point_fit(t, z, 1.0, 1.0, y_final=1.0)
+    assert f.t1 == 2.5 and f.t2 == pytest.approx(3.0 - math.exp(-1.0))
+
+
+def test_two_point_refuses_a_record_already_settled_at_the_step():
+    # the output jumped before the declared step (t_p = 3 s): the baseline (mean of the
+    # samples up to t_p) is 2.5 and the last of them is already at the final level, so both
+    # levels are "reached" at the first sample after the step: t1 = t2, T_Z = 0
+    t = np.arange(0.0, 10.0, 1.0)
+    y = np.array([0.0, 0.0, 0.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0])
+    with pytest.raises(ValueError, match="times coincide"):
+        two_point_fit(t, y, 3.0, 1.0)
+
+
+def test_autotune_refuses_negative_noise():
+    with pytest.raises(ValueError, match="noise_std must be non-negative"):
+        autotune(REFERENCE_MODEL, stabilization_time=15.0, deviation=6.0, noise_std=-0.1)

@@ -129,8 +129,8 @@ def autotune(plant, *, stabilization_time, deviation, method="tangent", du=10.0,
     Raises
     ------
     ValueError
-        If du is not positive, the step leaves the 0–100 % range, or the
-        response never settles by t_max.
+        If du is not positive, noise_std is negative, the step leaves the 0–100 %
+        range, or the response never settles by t_max.
 
     Notes
     -----
@@ -163,6 +163,7 @@ def autotune(plant, *, stabilization_time, deviation, method="tangent", du=10.0,
     dt = v.positive(dt, "dt", what="sampling period, s")
     t_pre = v.positive(t_pre, "t_pre", what="time before the step, s")
     t_max = v.positive(t_max, "t_max", what="longest test, s")
+    noise_std = v.nonnegative(noise_std, "noise_std", what="measurement noise std, % of range")
     if isinstance(plant, LabTank):
         u0 = plant.operating_point(level)
         if u0 + du > 100.0:
