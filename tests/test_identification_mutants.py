@@ -180,3 +180,33 @@ def test_two_point_refuses_a_record_already_settled_at_the_step():
 def test_autotune_refuses_negative_noise():
     with pytest.raises(ValueError, match="noise_std must be non-negative"):
         autotune(REFERENCE_MODEL, stabilization_time=15.0, deviation=6.0, noise_std=-0.1)
+
+
+def test_autotune_defaults():
+    # level 50 %, t_p = 10 s, t_max = 400 s after it, dt = 0.2 s, tangent method without
+    # smoothing on the record up to the detection
+    r = autotune(REFERENCE_MODEL, stabilization_time=15.0, deviation=6.0)
+    assert r.y[0] == 50.0 and r.t_step == 10.0 and r.du == 10.0 and r.method == "tangent"
+    assert r.t[-1] == pytest.approx(410.0) and r.t[1] - r.t[0] == pytest.approx(0.2)
+    used = r.used
+    f = tangent_fit(r.t[used], r.y[used], 10.0, 10.0)
+    assert (r.model.gain, r.model.time_constant, r.model.delay) == (
+        f.model.gain, f.model.time_constant, f.model.delay)
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    (dict(stabilization_time=0.0), ValueError, "stabilization_time must be positive"),
+    (dict(deviation=-1.0), ValueError, "deviation must be positive"),
+    (dict(level=0.0), ValueError, "level must lie in"),
+    (dict(level=100.0), ValueError, "level must lie in"),
+    (dict(dt=0.0), ValueError, "dt must be positive"),
+    (dict(t_pre=0.0), ValueError, "t_pre must be positive"),
+    (dict(t_max=-1.0), ValueError, "t_max must be positive"),
+    (dict(du="10"), TypeError, "du must be a real number"),
+    (dict(final="median"), ValueError, "final must be one of"),
+    (dict(method="tangents"), ValueError, "method must be one of"),
+])
+def test_autotune_argument_checks(kwargs, exc, match):
+    args = dict(stabilization_time=15.0, deviation=6.0) | kwargs
+    with pytest.raises(exc, match=match):
+        autotune(REFERENCE_MODEL, **args)
