@@ -31,7 +31,9 @@ import pytest
 from twostage.identification import (
     FOPDT,
     REFERENCE_MODEL,
+    LabTank,
     autotune,
+    detect_steady_state,
     identify_tangent,
     identify_two_point,
     lab_tank,
@@ -210,3 +212,97 @@ def test_autotune_argument_checks(kwargs, exc, match):
     args = dict(stabilization_time=15.0, deviation=6.0) | kwargs
     with pytest.raises(exc, match=match):
         autotune(REFERENCE_MODEL, **args)
+
+
+
+# -- the steady-state detector's edges (paper Sec. 2: "no change of more than delta within T_s")
+@pytest.mark.parametrize("reading", ["band", "window", "endpoint"])
+def test_flat_record_is_steady_after_exactly_ts(reading):
+    # without the departure rule a flat output is steady as soon as T_s of it exist:
+    # at t = T_s (inclusive), the interval starting at t = 0
+    t = np.arange(0.0, 10.0, 1.0)
+    d = detect_steady_state(t, np.zeros_like(t), stabilization_time=3.0, deviation=1.0,
+                            require_departure=False, reading=reading)
+    assert (d.fired, d.index, d.time, d.armed_time, d.anchor_time) == (True, 3, 3.0, 0.0, 0.0)
+
+
+def test_detector_baseline_rules():
+    t = np.arange(0.0, 10.0, 1.0)
+    # the test starts after the record: nothing after t_start, nothing declared; the baseline
+    # is the mean of the samples up to t_start
+    d = detect_steady_state(t, t.copy(), stabilization_time=3.0, deviation=1.0, t_start=100.0)
+    assert not d.fired and d.armed_time is None and d.baseline == pytest.approx(4.5)
+    # no sample at or before t_start: the baseline is y[0], and a flat record never departs
+    d = detect_steady_state(t + 5.0, np.full_like(t, 2.0), stabilization_time=3.0,
+                            deviation=1.0, t_start=0.0)
+    assert d.baseline == 2.0 and not d.fired and d.armed_time is None
+    # an explicit baseline: the output sits 5 above it, so the detector is armed at once
+    d = detect_steady_state(t, np.full_like(t, 5.0), stabilization_time=3.0, deviation=1.0,
+                            baseline=0.0)
+    assert d.baseline == 0.0 and d.armed_time == 0.0 and d.time == 3.0
+    with pytest.raises(TypeError, match="baseline must be a real number"):
+        detect_steady_state(t, t, stabilization_time=3.0, deviation=1.0, baseline="0")
+    with pytest.raises(TypeError, match="t_start must be a real number"):
+        detect_steady_state(t, t, stabilization_time=3.0, deviation=1.0, t_start="0")
+
+
+# -- the tank model (Sec. 3): linearisation T = 2 sqrt(y*) / beta, k = y_s'(u*) ------------
+def test_tank_linearisation_at_other_levels():
+    tank = lab_tank()
+    m = tank.linearise(25.0)
+    assert m.time_constant == pytest.approx(64.5 * math.sqrt(25.0 / 50.0), rel=1e-12)
+    assert m.gain == pytest.approx(float(tank.static_gain(tank.operating_point(25.0))))
+    assert m.delay == 6.0
+    # calibrated at another level, the linearisation there is eq. (5) again
+    m = lab_tank(level=30.0).linearise(30.0)
+    assert (m.gain, m.time_constant) == (pytest.approx(1.7, rel=1e-9), pytest.approx(64.5))
+
+
+def test_tank_rhs_at_the_limits():
+    tank = lab_tank()
+    inflow = tank.beta * math.sqrt(float(tank.static_characteristic(50.0)))
+    # an empty tank (or a solver overshoot below 0) has no outflow
+    assert tank.rhs(np.array([-1.0]), np.array([50.0]))[0] == pytest.approx(inflow)
+    assert tank.rhs(np.array([0.0]), np.array([50.0]))[0] == pytest.approx(inflow)
+    # at the rim, filling stops (spill) but draining does not
+    assert tank.rhs(np.array([100.0]), np.array([100.0]))[0] == 0.0
+    assert tank.rhs(np.array([100.0]), np.array([0.0]))[0] < 0.0
+    assert tank.rhs(np.array([50.0]), np.array([tank.operating_point(50.0)]))[0] == (
+        pytest.approx(0.0, abs=1e-12))                                  # steady state
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(slope=0.0), "slope must be positive"),
+    (dict(threshold=-1.0), "threshold must lie in"),
+    (dict(width=0.0), "width must be positive"),
+    (dict(delay=-1.0), "delay must be non-negative"),
+])
+def test_tank_parameter_checks(kwargs, match):
+    args = dict(beta=0.2, slope=1.0, threshold=20.0, width=1.0, delay=1.0) | kwargs
+    with pytest.raises(ValueError, match=match):
+        LabTank(**args)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(gain=0.0), "gain must be positive"),
+    (dict(time_constant=0.0), "time_constant must be positive"),
+    (dict(delay=-1.0), "delay must be non-negative"),
+    (dict(level=100.0), "level must lie in"),
+    (dict(threshold=101.0), "threshold must lie in"),
+])
+def test_lab_tank_checks(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        lab_tank(**kwargs)
+
+
+def test_tank_plant_starts_at_its_level():
+    tank = lab_tank()
+    with pytest.raises(ValueError, match="level must lie in"):
+        tank.plant(101.0)
+    p = tank.plant(30.0)
+    assert p.x0.tolist() == [30.0] and p.substeps == 2                # default 2 RK4 steps
+    assert tank.plant(0.0).x0.tolist() == [0.0]                       # closed range [0, 100]
+    assert tank.plant(substeps=4).x0.tolist() == [50.0] and tank.plant(substeps=4).substeps == 4
+    assert p.output(np.array([100.5])) == 100.0                       # the level reads <= 100
+    with pytest.raises(ValueError, match="level must lie in"):
+        tank.operating_point(100.0)                                   # open range (0, 100)
