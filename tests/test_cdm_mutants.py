@@ -766,3 +766,51 @@ def test_coefficient_variation_range_validation():
         cdm.coefficient_variation_range([1.0, 2.0, 1.0], -1)
     with pytest.raises(TypeError, match="i must be an integer"):
         cdm.coefficient_variation_range([1.0, 2.0, 1.0], 0.5)
+
+
+# --- Diophantine solve and saturation loop: entry rules ---------------------------------------
+
+def test_solve_diophantine_with_a_zero_constant_target():
+    # (s + 1)(l1 s + l0) + k0 = s^2 + s: l1 = 1, l0 = 0, k0 = 0 (a_0 = 0: no balancing
+    # by |a_0 / a_n| is possible, the solve must still be exact)
+    A, B = cdm.solve_diophantine([1.0, 1.0], [1.0], [1.0, 1.0, 0.0], degree_A=1, degree_B=0)
+    np.testing.assert_allclose(A, [1.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(B, [0.0], atol=1e-15)
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    (dict(D=[[1.0, 1.0]]), ValueError, "D must be one-dimensional"),
+    (dict(N=[[1.0]]), ValueError, "N must be one-dimensional"),
+    (dict(P=[[1.0, 1.0, 1.0]]), ValueError, "P must be one-dimensional"),
+    (dict(degree_B=-1), ValueError, "degree_B must be >= 0"),
+    (dict(degree_A=-1), ValueError, "degree_A must be >= 0"),
+    (dict(zero_low=-1), ValueError, "zero_low must be >= 0"),
+    (dict(zero_low=0.5), TypeError, "zero_low must be an integer"),
+])
+def test_solve_diophantine_argument_checks(kwargs, exc, match):
+    args = dict(D=[1.0, 1.0], N=[1.0], P=[1.0, 1.0, 0.0], degree_A=1, degree_B=0) | kwargs
+    with pytest.raises(exc, match=match):
+        cdm.solve_diophantine(args.pop("D"), args.pop("N"), args.pop("P"), **args)
+
+
+def test_design_refuses_a_numerator_zero_at_the_origin_to_rounding():
+    # N = 1e6 s + 1e-9: N(0) is 1e-15 of the numerator's size, a zero at s = -1e-15
+    with pytest.raises(ValueError, match="N\\(0\\) != 0"):
+        cdm.design(control.tf([1e6, 1e-9], [1.0, 3.0, 2.0]), tau=1.0)
+
+
+def test_saturation_search_history_and_zero_at_origin():
+    # a plant zero at s = 0 needs an infinite steady control: no tau helps
+    with pytest.raises(ValueError, match="not above the steady-state control"):
+        cdm.tau_for_saturation(control.tf([1.0, 0.0], [1.0, 2.0, 1.0]), u_max=5.0)
+    r = cdm.tau_for_saturation(PAPER_G, u_max=5.0, rtol=1e-3)
+    assert r.history.shape[0] == 2 and r.u_max == 5.0
+    assert r.tau in r.history[0] and r.peak_u <= 5.0
+    k = int(np.flatnonzero(r.history[0] == r.tau)[0])
+    assert r.history[1, k] == r.peak_u == cdm.peak_control(r.design)
+    assert r.design.tau == r.tau
+    # the smallest tau within rtol: every tau tried below it saturated
+    below = r.history[0] < r.tau
+    assert np.all(r.history[1, below] > 5.0)
+    with pytest.raises(ValueError, match="rtol must lie in"):
+        cdm.tau_for_saturation(PAPER_G, u_max=5.0, rtol=1.0)
