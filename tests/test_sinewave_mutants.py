@@ -241,9 +241,11 @@ def test_phase_crossover_default_band_is_1e_minus_3_to_1e4():
             phase_crossover(_lag3(math.sqrt(3) / omega_c))
 
 
-def test_phase_crossover_at_the_lower_band_edge():
-    # the crossover between the first two grid points is still bracketed and found
-    pc = phase_crossover(LAG3, omega_min=math.sqrt(3) * 0.9999)
+@pytest.mark.parametrize("band", [dict(omega_min=math.sqrt(3) * 0.9999),
+                                  dict(omega_max=math.sqrt(3) * 1.0001)])
+def test_phase_crossover_at_a_band_edge(band):
+    # a crossover between the first two (or the last two) grid points is still bracketed
+    pc = phase_crossover(LAG3, **band)
     assert pc.omega_c == pytest.approx(math.sqrt(3), rel=1e-12)
 
 
@@ -635,3 +637,33 @@ def test_stability_margin_is_the_minimum_not_a_grid_value(load, dt):
     best = minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
                            method="bounded", options={"xatol": 1e-12})
     assert a.stability_margin == pytest.approx(best.fun, abs=1e-10)
+
+
+def test_stability_margin_finds_a_narrow_resonance():
+    # a lightly damped pair (ζ = 0.005 at 30 rad/s) on 1/(s+1) under P control K = 0.2:
+    # the Nyquist curve swings out to a circle of diameter ~0.67 near 30 rad/s and comes
+    # within 0.334 of -1 only inside a band of ~2ζω_0 = 0.3 rad/s (1 %); the reference is
+    # a dense linear grid there plus a bounded minimisation (agreement 1e-10)
+    G = control.tf([900.0], [1, 0.3, 900.0]) * control.tf([1], [1, 1])
+    a = loop_analysis(G, PIDParameters(0.2, math.inf), N=None)
+
+    def dist(w):
+        return np.abs(1 + 0.2 * np.asarray(G(1j * np.atleast_1d(w))).ravel())
+
+    w = np.linspace(29.0, 31.0, 20001)
+    i = int(np.argmin(dist(w)))
+    best = minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
+                           method="bounded", options={"xatol": 1e-12})
+    assert a.stable and best.fun == pytest.approx(0.334, abs=1e-3)
+    assert a.stability_margin == pytest.approx(best.fun, abs=1e-10)
+
+
+def test_sine_experiment_adds_the_seeded_measurement_noise():
+    # noise_std is the standard deviation of the noise on the measured output only
+    # (2500 samples: sample std within 5 % of 0.05, a 3.5-sigma band)
+    kw = dict(amplitude=1.0, noise_std=0.05, seed=11)
+    ex = sine_experiment(LAG3, 2.0, dt=0.0125, fit_periods=6, settle_periods=4, **kw)
+    noise = ex.loop.y_measured - ex.loop.y
+    assert np.std(noise) == pytest.approx(0.05, rel=0.05)
+    again = sine_experiment(LAG3, 2.0, dt=0.0125, fit_periods=6, settle_periods=4, **kw)
+    np.testing.assert_array_equal(again.loop.y_measured, ex.loop.y_measured)

@@ -211,6 +211,6 @@ def sine_experiment(plant, omega, *, amplitude, bias=0.0, disturbance=0.0, dt=0.
                          reference=lambda t: bias + amplitude * math.sin(omega * t),
                          disturbance=disturbance, disturbance_channel=channel, x0=x0,
                          noise_std=noise_std, seed=seed)
-    fit = fit_sine(loop.t, loop.y_measured, omega, periods=fit_periods, min_periods=2)
+    fit = fit_sine(loop.t, loop.y_measured, omega, periods=fit_periods)   # >= 2 (checked)
     return SineExperiment(point=fit.phasor / amplitude, omega=omega,             # eq. (21)
                           amplitude=amplitude, fit=fit, loop=loop)

@@ -150,19 +150,18 @@ def sampled_pid(pid, *, N, dt):
 def _stability_margin(loop_at, crossovers, nyquist):
     """min over ω of |1 + L(jω)|, `loop_at(w)` giving L on an array of frequencies.
 
-    A log grid of 20000 points per 7 decades covers 1e-3 rad/s to 1e4 rad/s (continuous)
-    or to the Nyquist frequency (log10 given as `nyquist`), widened to two decades
-    beyond the gain and phase crossovers, so that the result does not depend on the
-    loop's time scale; the grid minimum is then refined between its neighbours.
+    A log grid of 20000 points over 1e-3 rad/s to 1e4 rad/s (continuous) or to the
+    Nyquist frequency (its log10 given as `nyquist`), widened to two decades beyond the
+    gain and phase crossovers so that the result does not depend on the loop's time
+    scale; the grid minimum is then refined between its neighbours.
     """
     found = [math.log10(w) for w in crossovers if math.isfinite(w) and w > 0]
     low = min([-3.0] + [x - 2.0 for x in found])
     high = nyquist if nyquist is not None else max([4.0] + [x + 2.0 for x in found])
-    span = (4.0 if nyquist is None else nyquist) + 3.0        # the grid's span at low = -3
-    w = np.logspace(low, high, max(20000, math.ceil(20000 * (high - low) / span)))
+    w = np.logspace(low, high, 20000)
     distance = np.abs(1 + loop_at(w))
     i = int(np.argmin(distance))
     a, b = w[max(i - 1, 0)], w[min(i + 1, w.size - 1)]
     best = minimize_scalar(lambda x: float(np.abs(1 + loop_at(np.array([x]))[0])),
-                           bounds=(a, b), method="bounded", options={"xatol": 1e-10 * b})
+                           bounds=(a, b), options={"xatol": 1e-10 * b})   # method: bounded
     return float(min(distance[i], best.fun))
