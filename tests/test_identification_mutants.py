@@ -205,6 +205,7 @@ def test_autotune_defaults():
     (dict(t_pre=0.0), ValueError, "t_pre must be positive"),
     (dict(t_max=-1.0), ValueError, "t_max must be positive"),
     (dict(du="10"), TypeError, "du must be a real number"),
+    (dict(du=0.0), ValueError, "du must be positive"),
     (dict(final="median"), ValueError, "final must be one of"),
     (dict(method="tangents"), ValueError, "method must be one of"),
 ])
@@ -306,3 +307,11 @@ def test_tank_plant_starts_at_its_level():
     assert p.output(np.array([100.5])) == 100.0                       # the level reads <= 100
     with pytest.raises(ValueError, match="level must lie in"):
         tank.operating_point(100.0)                                   # open range (0, 100)
+
+
+def test_autotune_accepts_small_steps_and_low_operating_points():
+    # any du > 0 and any level in the open range (0, 100) % are valid settings
+    # (T_s = 60 s, delta = 0.05 %: the test runs to 98 % of the rise, k within 2 %)
+    r = autotune(REFERENCE_MODEL, stabilization_time=60.0, deviation=0.05, du=0.5, level=0.5)
+    assert r.du == 0.5 and r.y[0] == 0.5
+    assert r.model.gain == pytest.approx(1.7, rel=0.02)
