@@ -249,6 +249,15 @@ def test_phase_crossover_at_a_band_edge(band):
     assert pc.omega_c == pytest.approx(math.sqrt(3), rel=1e-12)
 
 
+def test_phase_crossover_uses_the_first_output_of_a_multi_output_plant():
+    # siso(): the control-to-output channel is the first input and the first output
+    P = control.ss(LAG3)
+    two_outputs = control.ss(P.A, P.B, np.vstack([P.C, 5 * P.C]), [[0.0], [0.0]])
+    pc = phase_crossover(two_outputs)
+    assert pc.omega_c == pytest.approx(math.sqrt(3), rel=1e-12)
+    assert pc.critical_gain == pytest.approx(8.0, rel=1e-12)
+
+
 def test_phase_crossover_refuses_a_band_that_starts_past_it():
     # at omega_min = 10 the phase is already -3 atan(10) = -253°: no -180° crossing in the band
     with pytest.raises(ValueError, match="no phase crossover"):
@@ -558,7 +567,7 @@ def test_fit_sine_needs_min_periods():
     with pytest.raises(ValueError, match="^y must have 399 elements"):
         sinewave.fit_sine(t, y[:-1], math.pi)
     with pytest.raises(ValueError, match="too few periods"):
-        sinewave.fit_sine([0.0], [1.0], math.pi, min_periods=1)   # one sample: no period
+        sinewave.fit_sine([0.0], [1.0], 10.0, min_periods=1)   # one sample spans no period
 
 
 # ----------------------------------------------------------------------------- motor model
