@@ -450,8 +450,9 @@ def _pade1_error(w, delay):
     return w * delay - 2.0 * np.arctan(w * delay / 2.0)
 
 
-@pytest.mark.parametrize("bound", [np.deg2rad(5.0), np.deg2rad(30.0), 3.0])
+@pytest.mark.parametrize("bound", [2e-9, np.deg2rad(5.0), np.deg2rad(30.0), 3.0])
 def test_valid_up_to_matches_the_first_order_closed_form(bound):
+    # (2e-9 rad: met at the first grid node, err = (wL)^3/12 = 7e-10, not at the second)
     m = cdm.pade_model(LB600, 6.0, order=1)
     spacing = 20 * 2 / 6.0 / 20000
     w_star = optimize.brentq(lambda w: _pade1_error(w, 6.0) - bound, 1e-6, 20.0, xtol=1e-14)
@@ -814,3 +815,57 @@ def test_saturation_search_history_and_zero_at_origin():
     assert np.all(r.history[1, below] > 5.0)
     with pytest.raises(ValueError, match="rtol must lie in"):
         cdm.tau_for_saturation(PAPER_G, u_max=5.0, rtol=1.0)
+
+
+# --- second round: survivors of the rerun -----------------------------------------------------
+
+def test_loop_margins_read_the_downward_crossing():
+    # L = 10 s / (s + 1)^2 rises through |L| = 1 at 5 - sqrt 24 and falls through it at
+    # 5 + sqrt 24 (|L| = 10 w / (1 + w^2)); the gain crossover is the falling one, phase there
+    # 90 - 2 atan(w_c) deg, so PM = 270 - 2 atan(w_c) deg
+    m = cdm.loop_margins(control.tf([10.0, 0.0], [1.0]), control.tf([1.0], [1.0, 2.0, 1.0]))
+    w_c = 5.0 + np.sqrt(24.0)
+    assert m.crossover == pytest.approx(w_c, rel=1e-6)
+    assert m.phase_margin == pytest.approx(270.0 - 2.0 * np.rad2deg(np.arctan(w_c)), abs=1e-4)
+
+
+def test_loop_margins_wrap_the_phase_margin():
+    # e^{-10 s}/(s (s+1)): the phase at w_c is 90 + 38.2 + 450 deg below 0, PM = -398.6 deg,
+    # reported wrapped into [-180, 180): -38.6 deg
+    m = cdm.loop_margins(INTEGRATOR, LAG, delay=10.0)
+    pm = 90.0 - np.rad2deg(np.arctan(W_C) + 10.0 * W_C)
+    assert pm < -360.0
+    assert m.phase_margin == pytest.approx((pm + 180.0) % 360.0 - 180.0, abs=1e-3)
+
+
+def test_responses_have_one_sample_per_time(paper):
+    # every signal of a Response has the shape of t (class docstring)
+    for r in (cdm.step_response(paper, n=50), cdm.tracking_response(paper, t_final=10.0),
+              cdm.disturbance_response(paper, n=50), cdm.plant_variations(paper, n=50)[0].response):
+        for name in ("r", "z", "y", "u"):
+            assert getattr(r, name).shape == r.t.shape, name
+
+
+def test_plant_variations_with_a_numerator_gain():
+    # G = 2/(s^2 + 0.2 s + 1): F = P(0)/N(0) = 1/2; the varied loops settle at
+    # y = F N(0) / P'(0) with P'(0) = d0' l0 + n0 k0 = n0 k0 = P(0) (l0 = 0): y -> 1 for all
+    d = cdm.design(control.tf([2.0], [1.0, 0.2, 1.0]), tau=1.6)
+    assert d.F[0] == pytest.approx(0.5)
+    for pv in cdm.plant_variations(d, t_final=40.0):
+        assert pv.response.y[-1] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_singular_reason_tolerances_scale_with_the_polynomials():
+    # N = (s + 1)(1e6 s + 1e-9): N(0) is 1e-15 of the coefficients, a zero at the origin to
+    # rounding, besides the root -1 shared with D
+    D = np.poly([-1.0, -2.0, -3.0])
+    N = np.polymul([1.0, 1.0], [1e6, 1e-9])
+    P = cdm.target_polynomial(1.0, [2.5, 2, 2, 2, 2])
+    msg = _singular_message(lambda: cdm.solve_diophantine(D, N, P, degree_A=3, degree_B=3,
+                                                          zero_low=1))
+    assert "N(0) = 0 while" in msg and "share the root(s) [-1.0]" in msg
+    # a shared double root at -100: np.roots puts the two copies 2e-6 apart, within the
+    # tolerance 1e-6 |z| = 1e-4 relative to the root's size
+    msg = _singular_message(lambda: cdm.design(
+        control.tf(np.poly([-100.0, -100.0]), np.poly([-100.0, -100.0, -3.0])), tau=1.0))
+    assert "share the root(s) [-100.0, -100.0]" in msg
