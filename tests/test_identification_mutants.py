@@ -315,3 +315,13 @@ def test_autotune_accepts_small_steps_and_low_operating_points():
     r = autotune(REFERENCE_MODEL, stabilization_time=60.0, deviation=0.05, du=0.5, level=0.5)
     assert r.du == 0.5 and r.y[0] == 0.5
     assert r.model.gain == pytest.approx(1.7, rel=0.02)
+
+
+def test_tank_step_may_drive_the_pump_to_exactly_100_percent():
+    tank = lab_tank()
+    u0 = tank.operating_point(50.0)
+    # u0 + du = 100 % (full delivery) is a valid step; above it the drive saturates
+    r = autotune(tank, stabilization_time=15.0, deviation=3.0, du=100.0 - u0, t_max=200.0)
+    assert r.u[-1] == 100.0
+    with pytest.raises(ValueError, match="takes the pump drive"):
+        autotune(tank, stabilization_time=15.0, deviation=3.0, du=100.5 - u0)
