@@ -7,7 +7,7 @@ and the rule they name, house style).
 import numpy as np
 import pytest
 
-from twostage.fuzzy import Partition, RuleBase, triangle, wang_mendel
+from twostage.fuzzy import Membership, Partition, RuleBase, triangle, wang_mendel
 
 
 def test_unknown_label_names_the_partition_or_says_this_partition():
@@ -76,3 +76,19 @@ def test_an_example_outside_the_output_sets_names_y():
     u = Partition(("A",), (triangle(-1.0, 0.0, 1.0),))
     with pytest.raises(ValueError, match=r"example 1 \(y = 5\.0\) lies outside every set of y"):
         wang_mendel([z], u, [0.0, 0.5], [0.0, 5.0])
+
+
+def test_membership_corners_must_be_ordered_from_the_first():
+    with pytest.raises(ValueError, match=r"corners must be four values a <= b <= c <= d"):
+        Membership("trapezoid", (1.0, 0.0, 2.0, 3.0))          # a > b
+
+
+def test_rule_base_stores_inputs_as_a_tuple_and_degrees_as_floats():
+    # "`table` is stored as a read-only int array, `inputs` as a tuple"; degrees are floats
+    # (with_rule sets a changed cell's degree to NaN, which an int array cannot hold)
+    e = Partition.from_centres(("N", "P"), (-1.0, 1.0), name="e")
+    rb = RuleBase(e, e, ["P", "N"], degrees=[1, 1])
+    assert rb.inputs == (e,) and isinstance(rb.inputs, tuple)
+    assert rb.degrees.dtype == float and not rb.degrees.flags.writeable
+    changed = rb.with_rule(("N",), "N")
+    assert np.isnan(changed.degrees[0]) and changed.degrees[1] == 1.0

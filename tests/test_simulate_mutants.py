@@ -94,6 +94,9 @@ def test_two_input_single_run_tracks_the_applied_control_vector():
         np.testing.assert_array_equal(u, [2.0, -1.0])
     # y_1 = (u1 + 2 u2)(1 - e^-h) = 0 for the applied (2, -1): exact ZOH, zero input
     np.testing.assert_array_equal(res.y, 0.0)
+    seen.clear()                                         # no limit: u_k = v_k, still floats
+    simulate_loop(G2_IN, TwoInputs(), 0.1, dt=0.1)
+    assert [(u.dtype, u.tolist()) for u in seen] == [(np.dtype(float), [3.0, -3.0])] * 2
 
 
 def test_two_input_batch_tracks_a_B_by_nu_array():
