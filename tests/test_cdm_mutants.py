@@ -523,14 +523,14 @@ def test_rhp_count_with_delay_equals_the_crossing_count(K, delay):
 
 
 @pytest.mark.parametrize("K, delay, m", [(42.0, 10.0, 0), (1000.0, 0.01, 1), (300.0, 0.05, 3),
-                                         (2000.0, 1.0, 0)])
+                                         (2000.0, 1.0, 0), (2000.0, 0.01, 5)])
 def test_rhp_count_where_the_delay_term_fades_slowly(K, delay, m):
     # Q = (s+1)^m [(s + 1) + K e^{-s L}] (controller K (s+1)^m, plant 1/(s+1)^(m+1)): the
     # same roots as above plus -1 (m times). |b/a| = K/|1 + j w| falls slowly and a grows
     # like w^(m+1): the phase must be followed until the delay term is truly small (at
     # K = 42, L = 10 some 60 crossing pairs lie between |b/a| = 1.05 and 1), on a grid
     # fine enough for e^{-j w L} up there (K = 2000, L = 1: 636 roots, turns every 6.3 rad/s
-    # out to w = 2000)
+    # out to w = 2000; m = 5: a(j w) grows like w^6, |b/a| must be judged at w itself)
     C = control.tf(K * np.poly([-1.0] * m) if m else [K], [1.0])
     P = control.tf([1.0], np.poly([-1.0] * (m + 1)))
     assert cdm.closed_loop_rhp_roots(C, P, delay=delay) == _crossing_count(K, delay)
