@@ -447,10 +447,11 @@ def test_loop_analysis_does_not_depend_on_the_time_scale(T):
     # G(sT) under PID(K, T Ti, T Td) (and h -> T h) has L_T(jω) = L(jωT): the margins and
     # min |1 + L| are the same numbers, the crossovers scale by 1/T. The two loops here have
     # crossovers near 3e4 and 3e-4 rad/s, outside 1e-3 .. 1e4 rad/s. Tolerances: round-off
-    # in the scaled coefficients (continuous), ZOH discretisation conditioning (sampled).
+    # in the scaled coefficients (continuous: measured 1e-16, and the minimum is refined to
+    # 1e-10 relative in ω, so its value to ~1e-20), ZOH discretisation conditioning (sampled)
     G, p = sinewave.speed_transfer_function("medium"), PIDParameters(6.0, 0.8, 0.2)
     GT, pT = _time_scaled(G, T), PIDParameters(p.K, p.Ti * T, p.Td * T)
-    for dt, rel in ((None, 1e-9), (0.01, 1e-7)):
+    for dt, rel in ((None, 1e-12), (0.01, 1e-7)):
         ref = loop_analysis(G, p, dt=dt)
         a = loop_analysis(GT, pT, dt=None if dt is None else dt * T)
         assert a.stability_margin == pytest.approx(ref.stability_margin, rel=rel)
@@ -676,3 +677,32 @@ def test_sine_experiment_adds_the_seeded_measurement_noise():
     assert np.std(noise) == pytest.approx(0.05, rel=0.05)
     again = sine_experiment(LAG3, 2.0, dt=0.0125, fit_periods=6, settle_periods=4, **kw)
     np.testing.assert_array_equal(again.loop.y_measured, ex.loop.y_measured)
+
+
+def test_stability_margin_takes_the_global_minimum_of_two_dips():
+    # 4/(s+1)^3 plus a lightly damped pair at 300 rad/s behind a lag (ζ = 0.002): |1 + L|
+    # has a broad minimum 0.809 near 1.6 rad/s and a narrow one 0.250 at 300 rad/s (1/1000
+    # wide); min over ω is the narrow one. Reference: dense linear grid there + bounded search.
+    c = 0.75 * 2 * 0.002 * 300.0
+    G = (control.tf([4.0], [1, 3, 3, 1])
+         + control.tf([c * 9e4], [1, 1.2, 9e4]) * control.tf([1], [1, 1]))
+    a = loop_analysis(G, PIDParameters(1.0, math.inf), N=None)
+
+    def dist(w):
+        return np.abs(1 + np.asarray(G(1j * np.atleast_1d(w))).ravel())
+
+    w = np.linspace(299.0, 301.0, 20001)
+    i = int(np.argmin(dist(w)))
+    best = minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
+                           method="bounded", options={"xatol": 1e-12})
+    assert a.stable and best.fun == pytest.approx(0.25, abs=1e-3)
+    assert a.stability_margin == pytest.approx(best.fun, abs=1e-10)
+
+
+def test_stability_margin_with_a_phase_crossover_at_zero_frequency():
+    # L = -2/(s+1): arg L(0) = -180°, so python-control puts the phase crossover at ω = 0;
+    # |1 + L(jω)| = |jω - 1|/|jω + 1| = 1 for every ω, and the closed loop s - 1 is unstable
+    a = loop_analysis(control.tf([-2.0], [1, 1]), PIDParameters(1.0, math.inf), N=None)
+    assert a.omega_phase_crossover == 0.0
+    assert a.stability_margin == pytest.approx(1.0, abs=1e-12)
+    assert a.stable is False
