@@ -869,3 +869,15 @@ def test_singular_reason_tolerances_scale_with_the_polynomials():
     msg = _singular_message(lambda: cdm.design(
         control.tf(np.poly([-100.0, -100.0]), np.poly([-100.0, -100.0, -3.0])), tau=1.0))
     assert "share the root(s) [-100.0, -100.0]" in msg
+
+
+@pytest.mark.parametrize("sign, expected", [(1.0, 0), (-1.0, 4)])
+def test_rhp_count_with_two_close_lightly_damped_pairs(sign, expected):
+    # Q = (s + 1)(s^2 +- 0.002 s + 25)(s^2 +- 0.002 s + 27.04): pairs at 5j and 5.2j with real
+    # parts -+0.001; a = Q - 1, b = 1. Each pair turns arg Q by ~pi within 0.1 % of its
+    # frequency, so the two must be followed on a grid that separates 5 and 5.2 rad/s
+    Q = np.polymul(np.polymul([1.0, 1.0], [1.0, sign * 0.002, 25.0]),
+                   [1.0, sign * 0.002, 27.04])
+    assert int(np.sum(np.roots(Q).real > 0)) == expected
+    a = np.polysub(Q, [1.0])
+    assert cdm.closed_loop_rhp_roots(control.tf([1.0], [1.0]), control.tf([1.0], a)) == expected
