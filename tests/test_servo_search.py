@@ -8,6 +8,7 @@ search_two_stage. Equality is exact up to 1e-12: the same simulation runs either
 only batched differently.
 """
 
+import inspect
 import itertools
 
 import numpy as np
@@ -121,3 +122,102 @@ def test_search_two_stage_constraints_are_applied(small_two_stage):
     assert t["feasible"].sum() > small_two_stage.table["feasible"].sum() - 1
     with pytest.raises(ValueError, match="blend_min"):
         search.search_two_stage(grid, Kp=0.7, Kd=0.32, blend_min=-1)
+
+
+def test_twin_requests_equal_the_structure_on_a_grid_of_states():
+    """BatchTwoStage's request (before the loop's limit) is the real structure's, state by
+    state: memberships clipped to [0, 1], the gate o = mu_e mu_v, the blend of the two
+    laws. Checked away from the trajectories too (small |e| with large |y|), where the
+    loop's saturation would hide a difference."""
+    e, vel = np.meshgrid(np.linspace(-0.4, 0.4, 17), np.linspace(-0.9, 0.9, 19))
+    r = np.full(e.size, 1.0)
+    y = np.column_stack([1.0 - e.ravel(), vel.ravel()])
+    narrow = method.TwoStageGains(Kp=2.0, Ki=0.5, Kd=0.8, e_small=0.05, e_large=0.2,
+                                  v_small=0.1, v_large=0.4)
+    for g, ahead in ((servo.TWO_STAGE, 2.0), (narrow, 0.0)):
+        real = servo.two_stage_controller(gains=g, lookahead=ahead)
+        twin = search.BatchTwoStage(Kp=g.Kp, Ki=g.Ki, Kd=g.Kd, e_small=g.e_small,
+                                    e_large=g.e_large, v_small=g.v_small, v_large=g.v_large,
+                                    lookahead=ahead * H)
+        for _ in range(3):                                    # the integral advances too
+            a, b = real(r, y), twin(r, y)
+            assert np.abs(a - b).max() < 1e-12
+
+
+def test_search_skips_inconsistent_zones():
+    grid = {"Ki": (0.2,), "e_small": (0.02, 0.1), "e_large": (0.1,), "v_small": (0.01, 0.3),
+            "v_large": (0.3,), "lookahead": (2.0,)}
+    t = search.search_two_stage(grid, Kp=0.7, Kd=0.32).table
+    assert t[["e_small", "v_small"]].values.tolist() == [[0.02, 0.01]]   # equal edges: no zone
+
+
+def test_search_bounds_are_inclusive(small_two_stage):
+    """'<=' / '>=' as documented: the best candidate stays feasible with every limit set to
+    exactly its own value."""
+    row = small_two_stage.table.loc[small_two_stage.table["worst ratio"].idxmin()]
+    grid = {n: (float(row[n]),) for n in ("Ki", "e_small", "e_large", "v_small", "v_large",
+                                            "lookahead")}
+    tight = search.search_two_stage(
+        grid, Kp=0.7, Kd=0.32, overshoot_max=row["max overshoot"],
+        activity_quiet=row["max activity"], activity_max=row["max activity (noise)"],
+        blend_min=int(row["min blend samples"]), load_error_max=row["max error (load)"])
+    assert tight.table["feasible"].all()
+    pd_row = search.search_pd((0.7,), (0.32,), activity_max=0.5).table.iloc[0]
+    assert search.search_pd((0.7,), (0.32,), overshoot_max=pd_row["max overshoot"],
+                            activity_max=pd_row["max activity (noise)"]).table["feasible"].all()
+
+
+def test_search_defaults_are_the_documented_constraints():
+    """The module docstring's constraints are the defaults (h = 0.05, overshoot 2 %,
+    activity 0.5 with noise 0.005 and 0.1 without, 5 blend samples, load 0.05, 0.2 %)."""
+    two = inspect.signature(search.search_two_stage).parameters
+    assert {k: two[k].default for k in ("X", "h", "overshoot_max", "activity_max",
+                                        "activity_quiet", "blend_min", "load",
+                                        "load_error_max", "noise_std", "seed")} == {
+        "X": studies.STEP_SIZES, "h": 0.05, "overshoot_max": 0.02, "activity_max": 0.5,
+        "activity_quiet": 0.1, "blend_min": 5, "load": 0.05, "load_error_max": 0.002,
+        "noise_std": 0.005, "seed": 0}
+    pd_ = inspect.signature(search.search_pd).parameters
+    assert {k: pd_[k].default for k in ("X", "h", "overshoot_max", "activity_max",
+                                        "noise_std", "seed")} == {
+        "X": studies.STEP_SIZES, "h": 0.05, "overshoot_max": 0.02, "activity_max": None,
+        "noise_std": 0.005, "seed": 0}
+
+
+def test_searches_use_the_given_moves_period_and_seed():
+    """Non-default X, h and seed reach every evaluation (nominal, noise, load)."""
+    X1, h, seed = (1.0, 2.0), 0.1, 3
+    res = search.search_pd((0.7,), (0.32,), X=X1, h=h, seed=seed, activity_max=5.0,
+                           overshoot_max=1.0)
+    pd_row = res.table.iloc[0]
+    ctrl = method.SaturatedPD(0.7, 0.32)
+    assert pd_row["worst ratio"] == _worst(studies.step_responses(ctrl, X1, h=h), "ratio")
+    assert pd_row["max activity (noise)"] == _worst(studies.step_responses(
+        ctrl, X1, h=h, noise_std=search.NOISE_STD, seed=seed), "activity")
+    g = servo.TWO_STAGE
+    grid = {n: (getattr(g, n),) for n in ("Ki", "e_small", "e_large", "v_small", "v_large")}
+    grid["lookahead"] = (2.0,)
+    loose = {"overshoot_max": 1.0, "activity_max": 1e3, "activity_quiet": 1e3, "blend_min": 0,
+             "load_error_max": 1.0}                         # h = 0.1 breaks the tuned set
+    row = search.search_two_stage(grid, Kp=g.Kp, Kd=g.Kd, X=X1, h=h, seed=seed,
+                                  **loose).table.iloc[0]
+
+    def runs(**kw):
+        return studies.step_responses(servo.two_stage_controller(h=h), X1, h=h, **kw)
+
+    assert row["worst ratio"] == pytest.approx(_worst(runs(), "ratio"), abs=1e-12)
+    assert row["max activity (noise)"] == pytest.approx(
+        _worst(runs(noise_std=search.NOISE_STD, seed=seed), "activity"), abs=1e-12)
+    assert row["max error (load)"] == pytest.approx(
+        _worst(runs(load=search.LOAD), "steady_state_error"), abs=1e-12)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: search.search_pd((0.7,), (0.3,), overshoot_max=0.0), "^overshoot_max must be"),
+    (lambda: search.search_pd((0.7,), (0.3,), activity_max=-1.0), "^activity_max must be"),
+    (lambda: search.search_two_stage({}, Kp=1, Kd=0, blend_min=-1), "^blend_min must be"),
+    (lambda: search.search_two_stage({}, Kp=1, Kd=0, load=np.nan), "^load must"),
+])
+def test_search_bad_input(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()

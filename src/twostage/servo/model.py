@@ -199,7 +199,7 @@ def _accelerating_time(distance):
 
     With q = t - (1 + d): q e^q = -e^(-(1 + d)), q in (-1, 0), so q = W_0(-e^(-(1 + d))).
     """
-    return float(1.0 + distance + lambertw(-math.exp(-1.0 - distance), k=0).real)
+    return float(1.0 + distance + lambertw(-math.exp(-1.0 - distance)).real)   # W_0
 
 
 def settling_time_bound(X, *, band=0.02, tau=1.0):

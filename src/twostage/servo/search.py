@@ -242,7 +242,7 @@ def _best(table, names):
     ok = table[table["feasible"]]
     if ok.empty:
         raise ValueError("no candidate of the grid meets the constraints; widen the grid")
-    row = ok.sort_values(["worst ratio", *names], kind="stable").iloc[0]
+    row = ok.sort_values(["worst ratio", *names]).iloc[0]        # lexicographic: stable
     return SearchResult(best={n: float(row[n]) for n in names},
                         worst_ratio=float(row["worst ratio"]), table=table)
 
