@@ -147,6 +147,21 @@ def test_two_point_crossing_past_the_final_value_is_linear():
     f = two_point_fit(t, z, 1.0, 1.0, y_final=1.0)
     assert f.t1 == pytest.approx(2.0 + 0.5 / 1.2)
     assert f.t2 == pytest.approx(2.0 + (1.0 - math.exp(-1.0)) / 1.2)
+    # from z = 0.3 to 1.2 between t = 2 and 3: t = 2 + (level - 0.3) / 0.9
+    z = np.array([0.0, 0.0, 0.3, 1.2, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+    f = two_point_fit(t, z, 1.0, 1.0, y_final=1.0)
+    assert f.t1 == pytest.approx(2.0 + 0.2 / 0.9)
+    assert f.t2 == pytest.approx(2.0 + (1.0 - math.exp(-1.0) - 0.3) / 0.9)
+
+
+def test_two_point_level_already_reached_at_the_first_sample():
+    # the last sample up to t_p = 3 s and the first after it both sit at z = 0.55: the
+    # response has reached 50 % at the first sample after the step, t1 = t[4] = 4 s
+    t = np.arange(0.0, 10.0, 1.0)
+    c = 0.55 / 0.8875                      # z = (c - c/4) / (1 - c/4) = 0.55, y0 = c/4
+    y = np.array([0.0, 0.0, 0.0, c, c, 0.8, 1.0, 1.0, 1.0, 1.0])
+    f = two_point_fit(t, y, 3.0, 1.0, y_final=1.0)
+    assert f.t1 == 4.0 and 4.0 < f.t2 < 5.0
 
 
 def test_negative_two_point_dead_time_warns_at_the_caller():
