@@ -205,6 +205,8 @@ def test_time_optimal_law_and_lookahead():
     (lambda: method.TimeOptimalLaw(lookahead=-0.1), "lookahead must be non-negative"),
     (lambda: method.SaturatedPD(0.0, 1.0), "Kp must be positive"),
     (lambda: method.SaturatedPD(1.0, np.nan), "Kd must be non-negative"),
+    (lambda: method.SaturatedPD(1.0, np.inf), "Kd must be non-negative and finite"),
+    (lambda: method.SaturatedPD(np.inf, 1.0), "Kp must be positive and finite"),
     (lambda: method.PDI(1.0, -1.0, 0.0, dt=H), "Ki must be non-negative"),
     (lambda: method.TwoStageGains(1.0, 0.0, 0.0, 0.05, 0.02, 0.01, 0.1),
      "e_small must be < e_large"),

@@ -134,7 +134,9 @@ def test_twin_requests_equal_the_structure_on_a_grid_of_states():
     y = np.column_stack([1.0 - e.ravel(), vel.ravel()])
     narrow = method.TwoStageGains(Kp=2.0, Ki=0.5, Kd=0.8, e_small=0.05, e_large=0.2,
                                   v_small=0.1, v_large=0.4)
-    for g, ahead in ((servo.TWO_STAGE, 2.0), (narrow, 0.0)):
+    strong = method.TwoStageGains(Kp=5.0, Ki=2.0, Kd=0.5, e_small=0.1, e_large=0.4,
+                                  v_small=0.2, v_large=0.8)    # |u_PDI| > 1 inside the zone
+    for g, ahead in ((servo.TWO_STAGE, 2.0), (narrow, 0.0), (strong, 1.0)):
         real = servo.two_stage_controller(gains=g, lookahead=ahead)
         twin = search.BatchTwoStage(Kp=g.Kp, Ki=g.Ki, Kd=g.Kd, e_small=g.e_small,
                                     e_large=g.e_large, v_small=g.v_small, v_large=g.v_large,

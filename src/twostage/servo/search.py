@@ -80,7 +80,7 @@ class SearchResult:
     table: pd.DataFrame
 
 
-def evaluate(controller, n_candidates, *, X=STEP_SIZES, h=H, noise_std=0.0, seed=0, load=0.0):
+def evaluate(controller, n_candidates, *, X, h, noise_std=0.0, seed=0, load=0.0):
     """Worst ratio, overshoot, activity and steady-state error of n candidates (one batch).
 
     `controller` is a batch controller for n_candidates * len(X) members, candidate
@@ -167,10 +167,9 @@ class BatchTwoStage:
         mu_v = np.clip((p["v_large"] - np.abs(vel)) / (p["v_large"] - p["v_small"]), 0, 1)
         o = mu_e * mu_v
         self.blending = self.blending + ((o > 0) & (o < 1))       # samples inside the zone
-        u_to = np.zeros_like(e)
-        for d, law in self.laws.items():
-            pick = p["lookahead"] == d
-            u_to = np.where(pick, law(r, y), u_to)
+        # each member's own look-ahead (every member matches exactly one law)
+        u_to = np.select([p["lookahead"] == d for d in self.laws],
+                         [law(r, y) for law in self.laws.values()])
         u_pdi = p["Kp"] * e + p["Ki"] * self.z - p["Kd"] * vel
         free = ((np.abs(u_pdi) < 1.0) | (np.sign(e) != np.sign(u_pdi))) & (o > 0)
         self.z = self.z + np.where(free, e * self.dt, 0.0)
