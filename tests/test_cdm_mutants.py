@@ -881,3 +881,17 @@ def test_rhp_count_with_two_close_lightly_damped_pairs(sign, expected):
     assert int(np.sum(np.roots(Q).real > 0)) == expected
     a = np.polysub(Q, [1.0])
     assert cdm.closed_loop_rhp_roots(control.tf([1.0], [1.0]), control.tf([1.0], a)) == expected
+
+
+def test_discrete_controller_is_the_tustin_map_of_f_over_a_and_b_over_a(paper):
+    # Tustin (docstring): H(e^{j w h}) = C(j (2/h) tan(w h / 2)) exactly, for both inputs
+    # [F/A, -B/A]; read from the discretised state-space matrices, rounding only (1e-12)
+    h = 0.1
+    c = cdm.DiscreteCDMController(paper, dt=h)
+    for w in (0.3, 2.0, 10.0):
+        z = np.exp(1j * w * h)
+        H = c._C @ np.linalg.solve(z * np.eye(c._A.shape[0]) - c._A, c._B) + c._D
+        s = 1j * (2.0 / h) * np.tan(w * h / 2.0)
+        A = np.polyval(paper.A, s)
+        np.testing.assert_allclose(H.ravel(), [paper.F[0] / A, -np.polyval(paper.B, s) / A],
+                                   rtol=1e-12)

@@ -342,3 +342,22 @@ def test_tank_step_may_drive_the_pump_to_exactly_100_percent():
     assert r.u[-1] == 100.0
     with pytest.raises(ValueError, match="takes the pump drive"):
         autotune(tank, stabilization_time=15.0, deviation=3.0, du=100.5 - u0)
+
+
+def test_autotune_passes_the_departure_rule():
+    # without it, T_s = 5 s is "satisfied" inside the 6 s dead time: the record is cut
+    # before the response moves and cannot be fitted (Sec. 2 reading, see detect_steady_state)
+    with pytest.raises(ValueError, match="does not move"):
+        autotune(REFERENCE_MODEL, stabilization_time=5.0, deviation=1.0, require_departure=False)
+
+
+def test_autotune_fits_the_whole_used_record_with_noise():
+    # the fit sees every sample from t = 0 to the detection (the baseline is their mean
+    # before t_p): the same model as fitting that record directly
+    r = autotune(REFERENCE_MODEL, stabilization_time=15.0, deviation=3.0, noise_std=0.05,
+                 seed=2, smoothing=2.0)
+    used = r.used
+    assert used[0] and used.sum() == r.detection.index + 1
+    f = tangent_fit(r.t[used], r.y[used], 10.0, 10.0, smoothing=2.0)
+    assert (r.model.gain, r.model.time_constant, r.model.delay) == (
+        f.model.gain, f.model.time_constant, f.model.delay)
