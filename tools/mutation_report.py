@@ -11,7 +11,9 @@ own scratch copy of ``src/``, ``tests/`` and ``pyproject.toml`` outside the repo
 shared working tree is never touched), under ``nice -n 19`` and with at most ``--jobs``
 workers. Only the module's files are mutated and only its own tests (plus the doctests of
 the mutated files) are run, so one module finishes in minutes. Results are cached in the
-scratch copy; ``--fresh`` starts again.
+scratch copy; ``--fresh`` starts again. A ``--mutants`` run checks only the mutants it
+names: once the tests have changed, mutmut discards the other verdicts (they show as
+unchecked), so a module's score needs a full run after its tests were last changed.
 
 Mutants listed in ``tools/mutation_equivalent/*.toml`` (one file per module plus
 ``_common.toml`` for rules that apply everywhere; matched by function and mutated line,
