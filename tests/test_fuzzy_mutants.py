@@ -4,6 +4,8 @@ Each test checks a rule the docstrings state (error messages are matched by the 
 and the rule they name, house style).
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -92,3 +94,45 @@ def test_rule_base_stores_inputs_as_a_tuple_and_degrees_as_floats():
     assert rb.degrees.dtype == float and not rb.degrees.flags.writeable
     changed = rb.with_rule(("N",), "N")
     assert np.isnan(changed.degrees[0]) and changed.degrees[1] == 1.0
+
+
+def test_nan_gives_nan_when_only_a_vertical_edge_meets_an_open_side():
+    # "NaN entries give NaN": a set of corners (a, a, c, inf) (vertical rise, open on the
+    # right) or (-inf, b, d, d) has no edge that carries z, so NaN must be restored (it
+    # gave 0 before this was fixed)
+    for corners in [(0.0, 0.0, 1.0, math.inf), (-math.inf, 0.0, 1.0, 1.0)]:
+        mu = Membership("trapezoid", corners)
+        out = mu(np.array([np.nan, 0.5]))
+        assert math.isnan(out[0]) and out[1] == 1.0
+
+
+def test_a_scalar_gives_a_float():
+    out = triangle(0.0, 1.0, 2.0)(0.5)
+    assert type(out) is float and out == 0.5
+
+
+def test_memberships_ignore_underflow_whatever_the_callers_errstate():
+    # a tiny (z - a) / (b - a) underflows to a subnormal: the membership is still computed
+    with np.errstate(all="raise"):
+        assert 0.0 < triangle(0.0, 3.0, 6.0)(1e-320) < 1e-300
+
+
+def test_at_most_twenty_six_inputs():
+    # one einsum letter per input: 26 inputs are allowed, 27 are not
+    one = Partition(("A",), (triangle(-1.0, 0.0, 1.0),))
+    rb = RuleBase([one] * 26, one, np.zeros((1,) * 26, dtype=int))
+    assert len(rb.inputs) == 26 and rb(*([0.0] * 26)) == 0.0
+    with pytest.raises(ValueError, match=r"inputs: at most 26 inputs, got 27"):
+        RuleBase([one] * 27, one, np.zeros((1,) * 27, dtype=int))
+
+
+def test_the_table_is_a_read_only_copy_and_default_a_float():
+    # "`table` is stored as a read-only int array": the caller's array is neither frozen
+    # nor shared
+    e = Partition.from_centres(("N", "P"), (-1.0, 1.0), name="e")
+    table = np.array([1, 0])
+    rb = RuleBase([e], e, table, default=3)
+    assert table.flags.writeable and not rb.table.flags.writeable
+    table[0] = 0
+    assert rb.table.tolist() == [1, 0]
+    assert type(rb.default) is float and rb.default == 3.0

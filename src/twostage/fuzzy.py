@@ -111,9 +111,9 @@ class Membership:
             edges.append(np.full(z.shape, math.inf))
         mu = edges[0] if len(edges) == 1 else np.minimum(edges[0], edges[1])
         mu = np.clip(mu, 0.0, 1.0)
-        if (a == b and c == d) or not (math.isfinite(a) or math.isfinite(d)):
-            # no edge carries z itself: restore NaN
-            mu = np.where(np.isnan(z), np.nan, mu)
+        # an edge carries z itself (and so its NaN) when it exists and is not vertical
+        if not ((a > -math.inf and a != b) or (d < math.inf and c != d)):
+            mu = np.where(np.isnan(z), np.nan, mu)         # none does: restore NaN
         return float(mu) if mu.ndim == 0 else mu
 
     @property
@@ -782,8 +782,7 @@ def _table(table, inputs, output):
         if unknown:
             raise ValueError(f"table holds labels {unknown!r} that are not output sets "
                              f"{output.labels!r} ('' = no rule)")
-        raw = np.vectorize(lookup.__getitem__, otypes=[int])(raw) if raw.size else \
-            raw.astype(int)
+        raw = np.vectorize(lookup.__getitem__, otypes=[int])(raw)
     elif raw.dtype.kind not in "iu":
         raise TypeError(f"table must hold output set indices (int, -1 = no rule) or "
                         f"output labels, got dtype {raw.dtype}")
