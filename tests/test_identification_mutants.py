@@ -361,3 +361,16 @@ def test_autotune_fits_the_whole_used_record_with_noise():
     f = tangent_fit(r.t[used], r.y[used], 10.0, 10.0, smoothing=2.0)
     assert (r.model.gain, r.model.time_constant, r.model.delay) == (
         f.model.gain, f.model.time_constant, f.model.delay)
+
+
+def test_final_mean_is_over_the_satisfying_interval_ends_included():
+    # final="mean": the mean of y over [anchor, detection], both samples included (docstring:
+    # "the mean over the T_s interval that satisfied the test"); the response still rises
+    # there, so dropping or adding a sample at either end moves the mean
+    r = autotune(REFERENCE_MODEL, stabilization_time=15.0, deviation=3.0, final="mean")
+    d = r.detection
+    ka = int(np.flatnonzero(np.isclose(r.t, d.anchor_time, rtol=0, atol=1e-9))[0])
+    window = r.y[ka:d.index + 1]
+    assert window.size == round((d.time - d.anchor_time) / 0.2) + 1
+    assert np.ptp(window) > 0.01
+    assert r.fit.final == pytest.approx(float(np.mean(window)), rel=1e-13)
