@@ -374,3 +374,59 @@ def test_final_mean_is_over_the_satisfying_interval_ends_included():
     assert window.size == round((d.time - d.anchor_time) / 0.2) + 1
     assert np.ptp(window) > 0.01
     assert r.fit.final == pytest.approx(float(np.mean(window)), rel=1e-13)
+
+
+def test_tangent_construction_fields():
+    # Fig. 1 on the reference record: the steepest chord starts at the kink t_p + T_0 = 16 s,
+    # where y is still the baseline; t_b = t_a + T_Z (T_Z within dt of 64.5 s)
+    t = np.arange(0.0, 600.0, 0.5)
+    y = 50.0 + REFERENCE_MODEL.step_response(t, t_step=10.0, du=10.0)
+    f = tangent_fit(t, y, 10.0, 10.0, y_final=67.0)
+    assert (f.t_inflection, f.y_inflection, f.baseline, f.final) == (16.0, 50.0, 50.0, 67.0)
+    assert f.t_b == pytest.approx(16.0 + f.model.time_constant)
+    assert 64.5 <= f.model.time_constant <= 65.0
+    assert f.model.gain == pytest.approx(1.7)
+
+
+def test_tangent_refuses_a_record_that_does_not_rise_after_the_step():
+    # the output moved before the declared step and is flat after it: no positive chord
+    t = np.arange(0.0, 6.0, 1.0)
+    with pytest.raises(ValueError, match="does not rise after the step"):
+        identify_tangent(t, np.array([0.0, 0.0, 10.0, 10.0, 10.0, 10.0]), 2.5, 1.0)
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    (dict(smoothing=-1.0), ValueError, "smoothing must be non-negative"),
+    (dict(monotone_tolerance=0.0), ValueError, "monotone_tolerance must be positive"),
+    (dict(y_final="67"), TypeError, "y_final must be a real number"),
+])
+def test_tangent_argument_checks(kwargs, exc, match):
+    t = np.arange(0.0, 600.0, 0.5)
+    y = 50.0 + REFERENCE_MODEL.step_response(t, t_step=10.0, du=10.0)
+    with pytest.raises(exc, match=match):
+        identify_tangent(t, y, 10.0, 10.0, **kwargs)
+
+
+def test_record_checks():
+    t = np.arange(0.0, 10.0, 1.0)
+    with pytest.raises(ValueError, match="t must be one-dimensional"):
+        identify_two_point(t[None, :], t, 0.0, 1.0)
+    with pytest.raises(ValueError, match="y must be one-dimensional"):
+        identify_two_point(t, t[None, :], 0.0, 1.0)
+    with pytest.raises(TypeError, match="t_step must be a real number"):
+        identify_two_point(t, t, "0", 1.0)
+    with pytest.raises(TypeError, match="du must be a real number"):
+        identify_two_point(t, t, 0.0, "1")
+    # exactly three samples after the step are enough to try
+    m = identify_two_point(np.array([0.0, 1.0, 2.0, 3.0]), np.array([0.0, 0.5, 0.9, 1.0]),
+                           0.0, 1.0, y_final=1.0)
+    assert m.gain == 1.0
+
+
+@pytest.mark.parametrize("reading", ["band", "window", "endpoint"])
+def test_detector_reports_the_arming_time_when_it_never_fires(reading):
+    # a ramp of 1 %/s never holds within 0.5 % for 3 s; armed once it moved 0.5 % (t = 1 s)
+    t = np.arange(0.0, 10.0)
+    d = detect_steady_state(t, t.copy(), stabilization_time=3.0, deviation=0.5, reading=reading)
+    assert (d.fired, d.index, d.time, d.anchor_time, d.armed_time) == (False, None, None, None,
+                                                                      1.0)
