@@ -363,11 +363,13 @@ def test_autotune_fits_the_whole_used_record_with_noise():
         f.model.gain, f.model.time_constant, f.model.delay)
 
 
-def test_final_mean_is_over_the_satisfying_interval_ends_included():
+@pytest.mark.parametrize("method", ["tangent", "two-point"])
+def test_final_mean_is_over_the_satisfying_interval_ends_included(method):
     # final="mean": the mean of y over [anchor, detection], both samples included (docstring:
     # "the mean over the T_s interval that satisfied the test"); the response still rises
     # there, so dropping or adding a sample at either end moves the mean
-    r = autotune(REFERENCE_MODEL, stabilization_time=15.0, deviation=3.0, final="mean")
+    r = autotune(REFERENCE_MODEL, stabilization_time=15.0, deviation=3.0, final="mean",
+                 method=method)
     d = r.detection
     ka = int(np.flatnonzero(np.isclose(r.t, d.anchor_time, rtol=0, atol=1e-9))[0])
     window = r.y[ka:d.index + 1]
@@ -430,3 +432,19 @@ def test_detector_reports_the_arming_time_when_it_never_fires(reading):
     d = detect_steady_state(t, t.copy(), stabilization_time=3.0, deviation=0.5, reading=reading)
     assert (d.fired, d.index, d.time, d.anchor_time, d.armed_time) == (False, None, None, None,
                                                                       1.0)
+
+
+def test_step_test_records_the_noise_free_output():
+    r = autotune(REFERENCE_MODEL, stabilization_time=15.0, deviation=3.0, noise_std=0.1, seed=3)
+    assert r.y_true.shape == r.y.shape
+    np.testing.assert_allclose(r.y_true, 50.0 + REFERENCE_MODEL.step_response(
+        r.t, t_step=10.0, du=10.0), rtol=0, atol=1e-12)
+    assert 0.05 < np.std(r.y - r.y_true) < 0.15                      # the 0.1 % noise
+
+
+def test_tangent_fit_default_tolerance_refuses_oscillation():
+    t = np.arange(0.0, 200.0, 0.5)
+    tau = np.clip(t - 10.0, 0, None)
+    y = 50 + 10 * (1 - np.exp(-0.05 * tau) * np.cos(0.3 * tau))     # falls back ~50 %
+    with pytest.raises(ValueError, match="must be monotone"):
+        tangent_fit(t, y, 10.0, 10.0)
