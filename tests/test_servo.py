@@ -33,6 +33,7 @@ import casadi
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
 from twostage import servo
 from twostage.servo import model, optimal
@@ -263,6 +264,39 @@ def test_minimum_settling_time_defaults_and_failure():
     assert not failed.success and "Maximum_Iterations" in failed.message
 
 
+def test_settling_time_bound_branch_rule_near_the_crossover():
+    """Which end of the fastest profile applies, against an independent reference.
+
+    The u = +1 arc from rest reaches the band's edge x = -w at time t_a (root of
+    t - 1 + e^-t = X - w) with velocity 1 - e^-t_a. If that is at most the corner's
+    y_c, the edge is reached on the arc (bound t_a); otherwise the profile meets the
+    braking curve first (bound T*(X + w) - ln(1 + y_c)). Roots by brentq to 1e-14; the
+    grid straddles the crossover X_c ~ 7.67 in steps of 1e-4, where the two formulas
+    differ by ~1e-9 (quadratic in X - X_c).
+    """
+    def parts(X):
+        w = 0.02 * X
+        y_c = brentq(lambda y: y - math.log1p(y) - 2 * w, 1e-12, 10.0, xtol=1e-15)
+        t_a = brentq(lambda t: t - 1 + math.exp(-t) - (X - w), 1e-12, X + 2, xtol=1e-15)
+        return y_c, t_a, model.minimum_time_analytic(-(X + w)) - math.log1p(y_c)
+
+    def edge_gap(X):                       # arc velocity at the edge minus the corner's
+        y_c, t_a, _ = parts(X)
+        return -math.expm1(-t_a) - y_c
+
+    X_c = brentq(edge_gap, 7.0, 8.5, xtol=1e-13)
+    for X in [*np.linspace(7.0, 8.5, 16), *(X_c + 1e-4 * np.arange(-12, 13))]:
+        y_c, t_a, corner = parts(X)
+        ref = t_a if edge_gap(X) <= 0 else corner
+        assert model.settling_time_bound(X) == pytest.approx(ref, abs=1e-13), X
+
+
+def test_minimum_settling_time_honours_the_tolerance():
+    loose = optimal.minimum_settling_time(2.0, tol=1e-2)
+    tight = optimal.minimum_settling_time(2.0, tol=1e-12)
+    assert loose.iterations < tight.iterations
+
+
 def test_settling_time_bound_derivation():
     """At the bound the state sits at the corner (-w, y_c) of the safe set (X = 5, 2 %)."""
     X, w = 5.0, 0.1
@@ -274,3 +308,6 @@ def test_settling_time_bound_derivation():
     assert y_c - math.log1p(y_c) == pytest.approx(2 * w, rel=1e-12)
     assert model.settling_time_bound(X, band=0.05) < T          # a wider band: sooner
     assert model.settling_time_bound(2 * X, tau=2.0) == pytest.approx(2 * T, rel=1e-12)
+    wide = model.settling_time_bound(X, band=0.05)
+    assert model.settling_time_bound(2 * X, band=0.05, tau=2.0) == pytest.approx(2 * wide,
+                                                                                 rel=1e-12)

@@ -27,7 +27,7 @@ def _worst(runs, name):
 
 
 def test_search_pd_table_is_the_direct_runs():
-    Kp, Kd = (0.5, 0.7, 15.0), (0.32, 4.8)
+    Kp, Kd = (0.5, 0.7, 15.0), (0.0, 0.32, 4.8)       # K_d = 0: overshoots, yet calm
     res = search.search_pd(Kp, Kd, activity_max=0.5)
     assert list(res.table[["Kp", "Kd"]].itertuples(index=False, name=None)) == list(
         itertools.product(Kp, Kd))
@@ -46,6 +46,10 @@ def test_search_pd_table_is_the_direct_runs():
     # without the noise constraint the activity is not computed and high gain wins
     fast = search.search_pd(Kp, Kd)
     assert fast.table["max activity (noise)"].isna().all()
+    assert fast.table["max activity (noise)"].dtype == float
+    calm_but_overshooting = res.table[(res.table["max overshoot"] > 0.02)
+                                      & (res.table["max activity (noise)"] <= 0.5)]
+    assert len(calm_but_overshooting) and not calm_but_overshooting["feasible"].any()
     assert (fast.best["Kp"], fast.best["Kd"]) == (15.0, 4.8)
     assert fast.worst_ratio < 1.0 < res.worst_ratio
 
