@@ -448,3 +448,33 @@ def test_tangent_fit_default_tolerance_refuses_oscillation():
     y = 50 + 10 * (1 - np.exp(-0.05 * tau) * np.cos(0.3 * tau))     # falls back ~50 %
     with pytest.raises(ValueError, match="must be monotone"):
         tangent_fit(t, y, 10.0, 10.0)
+
+
+def test_tangent_without_dead_time_does_not_warn():
+    # FOPDT without delay, step on a sample: the steepest chord starts at t_p with z = 0, so
+    # the tangent meets the baseline at t_p exactly: T_0 = 0, no "before the step" warning
+    t = np.arange(0.0, 200.0, 0.5)
+    y = FOPDT(1.0, 10.0, 0.0).step_response(t, t_step=10.0, du=1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = identify_tangent(t, y, 10.0, 1.0, y_final=1.0)
+    assert m.delay == 0.0
+
+
+def test_tangent_negative_delay_warning_points_past_the_library():
+    t = np.arange(0.0, 100.0, 1.0)
+    y = np.zeros_like(t)
+    y[9:] = 5 * (1 - np.exp(-(t[9:] - 9) / 10))             # starts before t_step = 10
+    with pytest.warns(UserWarning, match="before the step") as record:
+        identify_tangent(t, y, 10.0, 1.0)
+    assert not record[0].filename.endswith("_fit.py")
+
+
+def test_tangent_fall_back_equal_to_the_tolerance_is_allowed():
+    # y falls from 10 to 9 of a 10 % step: a fall-back of exactly (1.0 - 0.9) of it;
+    # monotone_tolerance is the largest fall-back *allowed*
+    t = np.arange(0.0, 6.0, 1.0)
+    y = np.array([0.0, 0.0, 5.0, 10.0, 9.0, 10.0])
+    identify_tangent(t, y, 1.0, 1.0, y_final=10.0, monotone_tolerance=1.0 - 0.9)
+    with pytest.raises(ValueError, match="must be monotone"):
+        identify_tangent(t, y, 1.0, 1.0, y_final=10.0, monotone_tolerance=0.09)
