@@ -706,3 +706,61 @@ def test_stability_margin_with_a_phase_crossover_at_zero_frequency():
     assert a.omega_phase_crossover == 0.0
     assert a.stability_margin == pytest.approx(1.0, abs=1e-12)
     assert a.stable is False
+
+
+def test_loop_analysis_uses_the_first_output_of_a_multi_output_plant():
+    # siso(): the loop is closed from the first input to the first output only
+    den = [1, 3, 3, 1]
+    two_outputs = control.tf([[[1.0]], [[5.0]]], [[den], [den]])     # 1/(s+1)^3, 5/(s+1)^3
+    p = PIDParameters(4.0, math.inf)
+    a = loop_analysis(two_outputs, p, N=None)
+    assert a.gain_margin == pytest.approx(2.0, rel=1e-6)        # K_c / K = 8 / 4
+    assert a.stable and a.encirclements == 0
+    b = loop_analysis(two_outputs, p, dt=0.05)
+    assert b.gain_margin == pytest.approx(loop_analysis(LAG3, p, dt=0.05).gain_margin,
+                                          rel=1e-9)
+
+
+def test_sampled_analysis_uses_the_given_derivative_filter():
+    # N = 5 instead of DiscretePID's default 10: min |1 + C(z) G_d(z)| with C from
+    # sampled_pid(N=5), the factors evaluated apart (dense grid + bounded search: 1e-10)
+    G, p, dt = sinewave.motor_model("medium"), PIDParameters(3.0, 1.0, 0.12), 0.01
+    a = loop_analysis(G, p, N=5.0, dt=dt)
+    C, P = sampled_pid(p, N=5.0, dt=dt), control.c2d(control.tf(G[0, 0]), dt, "zoh")
+
+    def dist(w):
+        z = np.exp(1j * np.atleast_1d(w) * dt)
+        return np.abs(1 + np.asarray(C(z)).ravel() * np.asarray(P(z)).ravel())
+
+    w = np.logspace(-1, math.log10(math.pi / dt), 4001)
+    i = int(np.argmin(dist(w)))
+    best = minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
+                           method="bounded", options={"xatol": 1e-12})
+    assert a.stability_margin == pytest.approx(best.fun, abs=1e-10)
+    assert a.stability_margin != pytest.approx(loop_analysis(G, p, dt=dt).stability_margin,
+                                               abs=1e-4)                  # N matters here
+
+
+@pytest.mark.parametrize("theta_deg", [89.9999, -89.9999])
+def test_pid_from_point_near_the_limits_of_the_controller_phase(theta_deg):
+    # Θ -> ±90°: tan Θ -> ±5.7e5. The "+" root of (14) is x = tan Θ/2 + sqrt(tan²Θ/4 + 1/β),
+    # evaluated without cancellation on either side; conditions (3) still hold to 1e-9
+    pm = 40.0
+    g = 0.8 * cmath.exp(1j * math.radians(-180.0 + pm - theta_deg))      # eq. (17) inverted
+    p = sinewave.pid_from_point(g, 1.5, pm)
+    L = (p.K * (1 + 1 / (1.5j * p.Ti) + 1.5j * p.Td)) * g
+    assert abs(abs(L) - 1.0) < 1e-9                                    # eq. (3a)
+    assert abs(math.degrees(cmath.phase(L)) - (-180.0 + pm)) < 1e-9    # eq. (3b)
+
+
+@pytest.mark.parametrize("theta_deg", [40.0, -40.0])
+def test_pid_from_point_is_cancellation_free_for_a_large_beta(theta_deg):
+    # β = 1e6: the "+" root x of (14) is about tan Θ (Θ > 0) or 1/(β |tan Θ|) (Θ < 0); each
+    # side has a form without cancellation, so x, and with it Td = x/ω, meet
+    # x - 1/(β x) = tan Θ (13) to a few ulps (1e-12 allowed)
+    pm, beta, omega = 50.0, 1e6, 2.0
+    g = 0.8 * cmath.exp(1j * math.radians(-180.0 + pm - theta_deg))
+    p = sinewave.pid_from_point(g, omega, pm, beta=beta)
+    x = p.Td * omega
+    tan = math.tan(math.radians(theta_deg))
+    assert x - 1 / (beta * x) == pytest.approx(tan, rel=1e-12)
