@@ -136,3 +136,9 @@ def test_the_table_is_a_read_only_copy_and_default_a_float():
     table[0] = 0
     assert rb.table.tolist() == [1, 0]
     assert type(rb.default) is float and rb.default == 3.0
+
+
+def test_an_empty_label_table_fails_the_shape_check():
+    e = Partition.from_centres(("N", "P"), (-1.0, 1.0), name="e")
+    with pytest.raises(ValueError, match=r"table must have shape \(2,\)"):
+        RuleBase([e], e, np.array([], dtype=str))
