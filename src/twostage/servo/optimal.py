@@ -212,14 +212,14 @@ def _solve(x0, y0, w, *, N, u_max, tau, substeps, tol, max_iter, raise_on_failur
 
 
 @functools.lru_cache(maxsize=32)
-def _solver(N, substeps, u_max, tau, tol, max_iter, band=False):
+def _solver(N, substeps, u_max, tau, tol, max_iter, band):
     """The IPOPT solver of one problem size; the start (x0, y0) is a parameter."""
     return casadi.nlpsol("minimum_time", "ipopt", _build(N, substeps, u_max, tau, band),
                          {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
                           "ipopt.tol": tol, "ipopt.max_iter": max_iter})
 
 
-def _build(N, substeps, u_max, tau, band=False):
+def _build(N, substeps, u_max, tau, band):
     """The NLP dict: variables w = [T, z_0 .. z_N, u_0 .. u_{N-1}], parameters (x0, y0[, w]).
 
     Terminal condition: z_N = 0, or (band) the safe set of |x| <= w: x_N + w >= 0 and
@@ -244,9 +244,8 @@ def _build(N, substeps, u_max, tau, band=False):
     U = casadi.SX.sym("U", 1, N)
     p = casadi.SX.sym("p", 3 if band else 2)
     gap = step(Z[:, :N], U, T / N) - Z[:, 1:]          # multiple-shooting continuity
-    if band:
-        a = Z[1, N] / u_max
-        brake = tau * u_max * (a - casadi.log(1 + a))  # -switching_curve(y), y >= 0
+    if band:                                          # u_max = 1 (minimum_settling_time)
+        brake = tau * (Z[1, N] - casadi.log(1 + Z[1, N]))   # -switching_curve(y), y >= 0
         end = casadi.vertcat(Z[0, N] + p[2], p[2] - Z[0, N] - brake)
     else:
         end = Z[:, N]
@@ -255,7 +254,7 @@ def _build(N, substeps, u_max, tau, band=False):
     return {"x": w, "f": T, "g": g, "p": p}
 
 
-def _bounds(N, u_max, band=False):
+def _bounds(N, u_max, band):
     n_w = 1 + 2 * (N + 1) + N
     lbx = np.full(n_w, -np.inf)
     ubx = np.full(n_w, np.inf)
