@@ -176,6 +176,9 @@ def test_search_bounds_are_inclusive(small_two_stage):
 def test_search_defaults_are_the_documented_constraints():
     """The module docstring's constraints are the defaults (h = 0.05, overshoot 2 %,
     activity 0.5 with noise 0.005 and 0.1 without, 5 blend samples, load 0.05, 0.2 %)."""
+    assert (search.H, search.OVERSHOOT_MAX, search.ACTIVITY_MAX, search.ACTIVITY_QUIET,
+            search.BLEND_MIN, search.LOAD, search.LOAD_ERROR_MAX, search.NOISE_STD) == (
+        0.05, 0.02, 0.5, 0.1, 5, 0.05, 0.002, 0.005)
     two = inspect.signature(search.search_two_stage).parameters
     assert {k: two[k].default for k in ("X", "h", "overshoot_max", "activity_max",
                                         "activity_quiet", "blend_min", "load",

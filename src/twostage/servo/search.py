@@ -50,6 +50,13 @@ H = 0.05
 LOAD = 0.05
 #: Samples with 0 < o_PDI < 1 that every move must show (5 h = 0.25 time units).
 BLEND_MIN = 5
+#: Overshoot limit on every move (fraction of X).
+OVERSHOOT_MAX = 0.02
+#: Activity at rest: limit with sensor noise, and (two-stage) without it.
+ACTIVITY_MAX = 0.5
+ACTIVITY_QUIET = 0.1
+#: Steady-state error limit under the load (fraction of X).
+LOAD_ERROR_MAX = 0.002
 
 #: The chapter's two-stage grid (2,160 candidates; lookahead in units of h).
 TWO_STAGE_GRID = {"Ki": (0.0, 0.05, 0.1, 0.2, 0.3), "e_small": (0.01, 0.02, 0.03),
@@ -102,7 +109,7 @@ def evaluate(controller, n_candidates, *, X, h, noise_std=0.0, seed=0, load=0.0)
             worst("steady_state_error"))
 
 
-def search_pd(Kp, Kd, *, X=STEP_SIZES, h=H, overshoot_max=0.02, activity_max=None,
+def search_pd(Kp, Kd, *, X=STEP_SIZES, h=H, overshoot_max=OVERSHOOT_MAX, activity_max=None,
               noise_std=NOISE_STD, seed=0):
     """Grid search of the saturated PD u = sat(K_p e - K_d y).
 
@@ -176,9 +183,10 @@ class BatchTwoStage:
         return (1 - o) * u_to + o * u_pdi
 
 
-def search_two_stage(grid, *, Kp, Kd, X=STEP_SIZES, h=H, overshoot_max=0.02,
-                     activity_max=0.5, activity_quiet=0.1, blend_min=BLEND_MIN, load=LOAD,
-                     load_error_max=0.002, noise_std=NOISE_STD, seed=0):
+def search_two_stage(grid, *, Kp, Kd, X=STEP_SIZES, h=H, overshoot_max=OVERSHOOT_MAX,
+                     activity_max=ACTIVITY_MAX, activity_quiet=ACTIVITY_QUIET,
+                     blend_min=BLEND_MIN, load=LOAD, load_error_max=LOAD_ERROR_MAX,
+                     noise_std=NOISE_STD, seed=0):
     """Grid search of the two-stage controller's thresholds, K_i and look-ahead.
 
     Every candidate runs every move three times: nominal, with sensor noise and
