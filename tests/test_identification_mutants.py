@@ -249,11 +249,22 @@ def test_detector_baseline_rules():
     # the test starts after the record: nothing after t_start, nothing declared; the baseline
     # is the mean of the samples up to t_start
     d = detect_steady_state(t, t.copy(), stabilization_time=3.0, deviation=1.0, t_start=100.0)
-    assert not d.fired and d.armed_time is None and d.baseline == pytest.approx(4.5)
+    assert d.fired is False and d.armed_time is None and d.baseline == pytest.approx(4.5)
     # no sample at or before t_start: the baseline is y[0], and a flat record never departs
     d = detect_steady_state(t + 5.0, np.full_like(t, 2.0), stabilization_time=3.0,
                             deviation=1.0, t_start=0.0)
-    assert d.baseline == 2.0 and not d.fired and d.armed_time is None
+    assert d.baseline == 2.0 and d.fired is False and d.armed_time is None
+    d = detect_steady_state(t + 5.0, 2.0 + 0.1 * t, stabilization_time=3.0, deviation=1.0,
+                            t_start=0.0)
+    assert d.baseline == 2.0                                        # y[0], not y[1]
+    # the sample at t_start itself belongs to the pre-step mean
+    y = np.array([0.0, 0.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0])
+    d = detect_steady_state(t, y, stabilization_time=3.0, deviation=1.0, t_start=2.0)
+    assert d.baseline == pytest.approx(1.0)
+    # one sample after t_start: armed there, nothing declared
+    d = detect_steady_state(t, np.where(t < 9, 0.0, 5.0), stabilization_time=3.0,
+                            deviation=1.0, t_start=9.0)
+    assert d.fired is False and d.armed_time == 9.0
     # an explicit baseline: the output sits 5 above it, so the detector is armed at once
     d = detect_steady_state(t, np.full_like(t, 5.0), stabilization_time=3.0, deviation=1.0,
                             baseline=0.0)
@@ -432,6 +443,7 @@ def test_detector_reports_the_arming_time_when_it_never_fires(reading):
     d = detect_steady_state(t, t.copy(), stabilization_time=3.0, deviation=0.5, reading=reading)
     assert (d.fired, d.index, d.time, d.anchor_time, d.armed_time) == (False, None, None, None,
                                                                       1.0)
+    assert d.fired is False and d.baseline == 0.0
 
 
 def test_step_test_records_the_noise_free_output():
@@ -478,3 +490,20 @@ def test_tangent_fall_back_equal_to_the_tolerance_is_allowed():
     identify_tangent(t, y, 1.0, 1.0, y_final=10.0, monotone_tolerance=1.0 - 0.9)
     with pytest.raises(ValueError, match="must be monotone"):
         identify_tangent(t, y, 1.0, 1.0, y_final=10.0, monotone_tolerance=0.09)
+
+
+def test_endpoint_reading_compares_with_the_sample_ts_earlier():
+    # ramp 1 %/s to 10 %, then flat; T_s = 4 s, delta = 1 %: |y_k - y(t_k - 4)| <= 1 first at
+    # t = 13 (y = 10 against y(9) = 9), anchor 9 s
+    t = np.arange(0.0, 30.0, 1.0)
+    d = detect_steady_state(t, np.minimum(t, 10.0), stabilization_time=4.0, deviation=1.0,
+                            reading="endpoint")
+    assert (d.fired, d.time, d.anchor_time, d.baseline) == (True, 13.0, 9.0, 0.0)
+
+
+def test_window_history_counts_from_the_first_sample():
+    # a flat record starting at t = 5 s: T_s = 3 s of history exist first at t = 8 s
+    t = np.arange(5.0, 15.0, 1.0)
+    d = detect_steady_state(t, np.zeros_like(t), stabilization_time=3.0, deviation=1.0,
+                            require_departure=False, t_start=5.0, reading="window")
+    assert (d.time, d.anchor_time) == (8.0, 5.0)
