@@ -507,3 +507,16 @@ def test_window_history_counts_from_the_first_sample():
     d = detect_steady_state(t, np.zeros_like(t), stabilization_time=3.0, deviation=1.0,
                             require_departure=False, t_start=5.0, reading="window")
     assert (d.time, d.anchor_time) == (8.0, 5.0)
+
+
+def test_tangent_passes_through_the_record_at_the_inflection():
+    # two equal lags, y = 50 + 10 (1 - (1 + tau/T) e^{-tau/T}): the steepest chord starts near
+    # the inflection tau = T, mid-rise; the tangent point lies on the record (no smoothing)
+    t = np.arange(0.0, 300.0, 0.5)
+    tau = np.clip(t - 10.0, 0.0, None) / 20.0
+    y = 50.0 + 10.0 * (1.0 - (1.0 + tau) * np.exp(-tau))
+    f = tangent_fit(t, y, 10.0, 10.0, y_final=60.0)
+    k = int(np.flatnonzero(t == f.t_inflection)[0])
+    assert f.t_inflection == pytest.approx(30.0, abs=0.5)           # tau = T = 20 s
+    assert f.y_inflection == pytest.approx(y[k], rel=1e-14)
+    assert 52.0 < f.y_inflection < 53.5                              # 50 + 10 (1 - 2/e)
