@@ -252,6 +252,14 @@ def test_settling_time_bound_is_the_casadi_minimum_to_the_safe_set(X):
     assert bound < model.minimum_time_analytic(-X)
 
 
+def test_minimum_time_defaults():
+    """N = 100 intervals and 4 RK4 steps each, as documented: the same solve bit for bit."""
+    r = servo.minimum_time(-1.0)
+    same = servo.minimum_time(-1.0, 0.0, N=100, u_max=1.0, tau=1.0, substeps=4, tol=1e-10)
+    assert r.N == 100 and r.u.size == 100 and r.T == same.T
+    assert servo.minimum_time(-1.0, substeps=5).T != r.T       # the RK4 steps do matter
+
+
 def test_minimum_settling_time_defaults_and_failure():
     r = optimal.minimum_settling_time(2.0)
     same = optimal.minimum_settling_time(2.0, band=0.02, N=100, tau=1.0, substeps=4, tol=1e-10)

@@ -214,7 +214,9 @@ def test_searches_use_the_given_moves_period_and_seed():
     def runs(**kw):
         return studies.step_responses(servo.two_stage_controller(h=h), X1, h=h, **kw)
 
-    assert row["worst ratio"] == pytest.approx(_worst(runs(), "ratio"), abs=1e-12)
+    nominal = runs()
+    assert row["worst ratio"] == pytest.approx(_worst(nominal, "ratio"), abs=1e-12)
+    assert row["max overshoot"] == pytest.approx(_worst(nominal, "overshoot"), abs=1e-12)
     assert row["max activity (noise)"] == pytest.approx(
         _worst(runs(noise_std=search.NOISE_STD, seed=seed), "activity"), abs=1e-12)
     assert row["max error (load)"] == pytest.approx(
