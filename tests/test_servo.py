@@ -194,6 +194,10 @@ def test_minimum_time_is_silent(capfd):
     ({"x0": -1.0, "tau": 0.0}, "tau must be positive"),
     ({"x0": -1.0, "N": 1}, "N must be >= 2"),
     ({"x0": -1.0, "method": "collocation"}, "method must be one of"),
+    ({"x0": -1.0, "y0": math.nan}, "^y0 must not be NaN"),
+    ({"x0": -1.0, "substeps": 0}, "^substeps must be >= 1"),
+    ({"x0": -1.0, "tol": 0.0}, "^tol must be positive"),
+    ({"x0": -1.0, "max_iter": 0}, "^max_iter must be >= 1"),
 ])
 def test_minimum_time_bad_input(kwargs, match):
     with pytest.raises(ValueError, match=match):
@@ -250,6 +254,18 @@ def test_settling_time_bound_is_the_casadi_minimum_to_the_safe_set(X):
     assert r.success
     assert -1e-6 < r.T - bound < 1e-4
     assert bound < model.minimum_time_analytic(-X)
+
+
+def test_minimum_time_result_fields_and_settings():
+    r = servo.minimum_time(-0.1, N=60)                    # T* = 0.63 < 1: T's bound is 1e-6
+    assert r.T == pytest.approx(model.minimum_time_analytic(-0.1), abs=2e-3)
+    assert r.t[0] == 0.0 and r.t[-1] == pytest.approx(r.T, rel=1e-12) and r.t.size == 61
+    assert r.u[0] == 1.0 and r.u[-1] == -1.0 and np.abs(r.u).max() <= 1.0   # bang-bang
+    assert 0.0 < r.solve_time < 60.0
+    # the initial guess puts IPOPT near the optimum: IPOPT's default start needs 49 here
+    assert servo.minimum_time(-5.0).iterations <= 25
+    loose, tight = servo.minimum_time(-2.0, tol=1e-2), servo.minimum_time(-2.0, tol=1e-12)
+    assert loose.iterations < tight.iterations
 
 
 def test_minimum_time_defaults():

@@ -189,7 +189,7 @@ def _solve(x0, y0, w, *, N, u_max, tau, substeps, tol, max_iter, raise_on_failur
     """Solve to the origin (w = 0) or to the safe set of the band |x| <= w (w > 0)."""
     start = time.perf_counter()
     band = w > 0
-    nlp_solver = _solver(N, substeps, u_max, tau, tol, max_iter, band)
+    nlp_solver = _solver(N, substeps, tau, tol, max_iter, band)
     guess = _initial_guess(x0, y0, N, u_max, tau)
     lbx, ubx, lbg, ubg = _bounds(N, u_max, band)
     sol = nlp_solver(x0=guess, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
@@ -212,19 +212,20 @@ def _solve(x0, y0, w, *, N, u_max, tau, substeps, tol, max_iter, raise_on_failur
 
 
 @functools.lru_cache(maxsize=32)
-def _solver(N, substeps, u_max, tau, tol, max_iter, band):
+def _solver(N, substeps, tau, tol, max_iter, band):
     """The IPOPT solver of one problem size; the start (x0, y0) is a parameter."""
-    return casadi.nlpsol("minimum_time", "ipopt", _build(N, substeps, u_max, tau, band),
+    return casadi.nlpsol("minimum_time", "ipopt", _build(N, substeps, tau, band),
                          {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
                           "ipopt.tol": tol, "ipopt.max_iter": max_iter})
 
 
-def _build(N, substeps, u_max, tau, band):
+def _build(N, substeps, tau, band):
     """The NLP dict: variables w = [T, z_0 .. z_N, u_0 .. u_{N-1}], parameters (x0, y0[, w]).
 
     Terminal condition: z_N = 0, or (band) the safe set of |x| <= w: x_N + w >= 0 and
-    w - x_N - d(y_N) >= 0, with d the braking distance at u = -u_max (y_N >= 0 is a
-    bound, so the logarithm stays defined).
+    w - x_N - d(y_N) >= 0, with d the braking distance at u = -1 (y_N >= 0 is a
+    bound, so the logarithm stays defined). The control limit enters through the
+    bounds only (:func:`_bounds`).
     """
     rhs = servo_plant(tau=tau).casadi_rhs             # the simulator's own rhs, traced
     z, uu, dt = casadi.SX.sym("z", 2), casadi.SX.sym("u", 1), casadi.SX.sym("dt")
@@ -255,12 +256,9 @@ def _build(N, substeps, u_max, tau, band):
 
 
 def _bounds(N, u_max, band):
-    n_w = 1 + 2 * (N + 1) + N
-    lbx = np.full(n_w, -np.inf)
-    ubx = np.full(n_w, np.inf)
-    lbx[0] = 1e-6                                     # T > 0
-    lbx[1 + 2 * (N + 1):] = -u_max
-    ubx[1 + 2 * (N + 1):] = u_max
+    free = np.full(2 * (N + 1), np.inf)               # the states z_0 .. z_N
+    lbx = np.concatenate([[1e-6], -free, np.full(N, -u_max)])   # T > 0, |u| <= u_max
+    ubx = np.concatenate([[np.inf], free, np.full(N, u_max)])
     n_g = 2 + 2 * N + 2
     lbg, ubg = np.zeros(n_g), np.zeros(n_g)
     if band:
@@ -273,8 +271,9 @@ def _initial_guess(x0, y0, N, u_max, tau):
     """A feasible-looking start: the sampled switching law (h = 0.02) run until it arrives.
 
     Its arrival time, states and controls resampled on the N intervals give IPOPT a
-    trajectory that reaches (nearly) the origin; from a straight-line guess with
-    u = 0, IPOPT wrongly reports infeasibility for starts that must first reverse.
+    trajectory that reaches (nearly) the origin. From IPOPT's default start (all
+    zeros) the solves still converge here, but take up to four times the iterations
+    (49 against 13 from (-5, 0) at N = 100).
     """
     h = 0.02
     t_final = 4.0 * (abs(x0) / u_max + 2.0 * tau * (1.0 + abs(y0) / u_max)) + 10.0
