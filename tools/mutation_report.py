@@ -9,8 +9,9 @@ Usage::
 Each module is run with mutmut (configuration: ``[tool.mutmut]`` in pyproject.toml) in its
 own scratch copy of ``src/``, ``tests/`` and ``pyproject.toml`` outside the repository (the
 shared working tree is never touched), under ``nice -n 19`` and with at most ``--jobs``
-workers. Only the module's files are mutated and only its own tests (plus the doctests of
-the mutated files) are run, so one module finishes in minutes. Results are cached in the
+workers. Only the module's files are mutated and only its own tests are run (not the
+doctests: mutmut keeps a copy of each function, docstring included, per mutant), so one
+module finishes in minutes. Results are cached in the
 scratch copy; ``--fresh`` starts again. A ``--mutants`` run checks only the mutants it
 names: once the tests have changed, mutmut discards the other verdicts (they show as
 unchecked), so a module's score needs a full run after its tests were last changed.
@@ -41,6 +42,7 @@ import tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
 EQUIVALENT_DIR = ROOT / "tools" / "mutation_equivalent"
+DATA = "book/data"                      # shipped data some tests read (the paper's tables)
 
 # module -> (files to mutate, relative to src/twostage; test files, relative to the root).
 # Core first, then the chapters' method modules (figures, studies, widgets excluded: they
@@ -146,17 +148,21 @@ def prepare(module: str, workdir: Path, fresh: bool) -> Path:
         shutil.rmtree(work)
     work.mkdir(parents=True, exist_ok=True)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "data_cache")
-    for sub in ("src", "tests"):
+    for sub in ("src", "tests", DATA):
         if (work / sub).exists():
             shutil.rmtree(work / sub)
-        shutil.copytree(ROOT / sub, work / sub, ignore=ignore)
+        if (ROOT / sub).exists():
+            shutil.copytree(ROOT / sub, work / sub, ignore=ignore)
     text = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     config = tomllib.loads(text)["tool"]["mutmut"]
     sources = source_files(module)
     tests = test_files(module)
     config["only_mutate"] = [str(p) for p in sources]
-    # the module's tests and the doctests of the files it mutates
-    config["pytest_add_cli_args_test_selection"] = [str(p) for p in tests + sources]
+    # the module's tests only. Not the doctests of the mutated files: mutmut keeps a copy
+    # of every function (docstring included) per mutant, so they would run hundreds of
+    # times for each mutant (measured: ~150 copies of one 0.35 s doctest in cdm).
+    config["pytest_add_cli_args_test_selection"] = [str(p) for p in tests]
+    config["also_copy"] = [DATA] if (ROOT / DATA).exists() else []   # data the tests read
     head, _, rest = text.partition("[tool.mutmut]")
     tail = rest.split("\n[", 1)
     section = "[tool.mutmut]\n" + "".join(f"{k} = {_toml_value(v)}\n" for k, v in config.items())
