@@ -282,7 +282,7 @@ class TwoStageController:
 
     def __call__(self, r, y):
         if np.ndim(r) == 0:
-            return float(np.asarray(self.structure(r, y, None)).reshape(()))
+            return float(self.structure(r, y))                   # a 0-d result for one run
         B = np.shape(r)[0]
         if np.ndim(self.pdi.z) == 0 or self.pdi.z.shape != (B,):
             self.pdi.reset(B)
