@@ -250,3 +250,53 @@ def test_searches_rederive_the_chapter_gains():
     assert lookahead == servo.TWO_STAGE_LOOKAHEAD
     for name in ("Kp", "Ki", "Kd", "e_small", "e_large", "v_small", "v_large"):
         assert getattr(gains, name) == pytest.approx(getattr(servo.TWO_STAGE, name)), name
+
+
+def test_laws_use_their_own_limit_and_time_constant():
+    """u_max and tau reach the switching curve, the look-ahead and the two-stage parts."""
+    law = method.TimeOptimalLaw(u_max=2.0, tau=1.5)
+    vel = np.linspace(-1.5, 1.5, 13)
+    on = -servo.switching_curve(vel, u_max=2.0, tau=1.5)       # target r = -x_c: on the curve
+    left, right = law(on + 0.01, np.column_stack([np.zeros(13), vel])), \
+        law(on - 0.01, np.column_stack([np.zeros(13), vel]))
+    assert (left == 2.0).all() and (right == -2.0).all()       # +-u_max either side of it
+    # look-ahead d: the state predicted with the present control, (u - y) / tau, decides
+    # (with tau = 0.5 a prediction using (u - y) * tau would stay short of the curve)
+    d, y, tau = 0.1, 0.6, 0.5
+    x = servo.switching_curve(y, u_max=2.0, tau=tau) - 0.08   # left of the curve
+    plain = method.TimeOptimalLaw(u_max=2.0, tau=tau)
+    ahead = method.TimeOptimalLaw(u_max=2.0, tau=tau, lookahead=d)
+    s_now = servo.switching_function(x, y, u_max=2.0, tau=tau)
+    s_ahead = servo.switching_function(x + d * y, y + d * (2.0 - y) / tau, u_max=2.0, tau=tau)
+    assert s_now < 0 < s_ahead                                  # it will cross within d
+    assert plain(0.0, [x, y]) == 2.0 and ahead(0.0, [x, y]) == -2.0   # so it brakes now
+    c = method.two_stage(dt=0.1, u_max=2.0, tau=1.5, lookahead=2.0)
+    assert (c.law.u_max, c.law.tau, c.law.lookahead, c.pdi.u_max, c.pdi.dt) == \
+        (2.0, 1.5, 0.2, 2.0, 0.1)
+    assert c.gains is servo.TWO_STAGE
+
+
+def test_servo_supervisor_gates_sum_to_one():
+    """o_TO + o_PDI = 1 (normalised blend) with o_PDI = mu_small(|e|) mu_small(|y|)."""
+    g = servo.TWO_STAGE
+    e = np.array([0.0, 0.05, 0.06, 0.2, 0.01])
+    vel = np.array([0.0, 0.1, 0.25, 0.0, 0.5])
+    o = method.servo_supervisor(g)(np.zeros(5), np.column_stack([-e, vel]))
+    mu_e = np.clip((g.e_large - e) / (g.e_large - g.e_small), 0, 1)
+    mu_v = np.clip((g.v_large - vel) / (g.v_large - g.v_small), 0, 1)
+    assert np.allclose(o[1], mu_e * mu_v, atol=1e-12) and np.allclose(o.sum(axis=0), 1.0)
+    rules = method.supervisor_rules(g)
+    assert [p.name for p in rules.inputs] == ["|e|", "|y|"] and rules.output.name == "stage"
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: method.PDI(0.0, 0.0, 0.0, dt=H), "^Kp must be positive"),
+    (lambda: method.PDI(1.0, 0.0, -1.0, dt=H), "^Kd must be non-negative"),
+    (lambda: method.PDI(1.0, 0.0, 0.0, dt=0.0), "^dt must be positive"),
+    (lambda: method.PDI(1.0, 0.0, 0.0, dt=H, u_max=0.0), "^u_max must be positive"),
+    (lambda: method.TimeOptimalLaw(tau=0.0), "^tau must be positive"),
+    (lambda: method.TwoStageController(servo.TWO_STAGE, dt=0.0), "^dt must be positive"),
+])
+def test_argument_names_in_errors(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
