@@ -620,6 +620,14 @@ def test_operating_input_default_load_and_names():
         sine_experiment(LAG3, 2.0, amplitude=1.0, disturbance="0")
 
 
+def _refined_minimum(dist, w):
+    """Reference minimum of dist: the best point of the grid w, refined by a bounded search
+    between its neighbours (to 1e-12 in omega)."""
+    i = int(np.argmin(dist(w)))
+    return minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
+                           method="bounded", options={"xatol": 1e-12})
+
+
 @pytest.mark.parametrize("load, dt", [("maximum", None), ("medium", 0.01)])
 def test_stability_margin_is_the_minimum_not_a_grid_value(load, dt):
     # min over ω of |1 + L(jω)| (docstring), found here from the controller's and the
@@ -643,9 +651,7 @@ def test_stability_margin_is_the_minimum_not_a_grid_value(load, dt):
         return np.abs(1 + np.asarray(C(x)).ravel() * np.asarray(P(x)).ravel())
 
     w = np.logspace(-1, math.log10(top), 4001)
-    i = int(np.argmin(dist(w)))
-    best = minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
-                           method="bounded", options={"xatol": 1e-12})
+    best = _refined_minimum(dist, w)
     assert a.stability_margin == pytest.approx(best.fun, abs=1e-10)
 
 
@@ -661,9 +667,7 @@ def test_stability_margin_finds_a_narrow_resonance():
         return np.abs(1 + 0.2 * np.asarray(G(1j * np.atleast_1d(w))).ravel())
 
     w = np.linspace(29.0, 31.0, 20001)
-    i = int(np.argmin(dist(w)))
-    best = minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
-                           method="bounded", options={"xatol": 1e-12})
+    best = _refined_minimum(dist, w)
     assert a.stable and best.fun == pytest.approx(0.334, abs=1e-3)
     assert a.stability_margin == pytest.approx(best.fun, abs=1e-10)
 
@@ -692,9 +696,7 @@ def test_stability_margin_takes_the_global_minimum_of_two_dips():
         return np.abs(1 + np.asarray(G(1j * np.atleast_1d(w))).ravel())
 
     w = np.linspace(299.0, 301.0, 20001)
-    i = int(np.argmin(dist(w)))
-    best = minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
-                           method="bounded", options={"xatol": 1e-12})
+    best = _refined_minimum(dist, w)
     assert a.stable and best.fun == pytest.approx(0.25, abs=1e-3)
     assert a.stability_margin == pytest.approx(best.fun, abs=1e-10)
 
@@ -733,9 +735,7 @@ def test_sampled_analysis_uses_the_given_derivative_filter():
         return np.abs(1 + np.asarray(C(z)).ravel() * np.asarray(P(z)).ravel())
 
     w = np.logspace(-1, math.log10(math.pi / dt), 4001)
-    i = int(np.argmin(dist(w)))
-    best = minimize_scalar(lambda x: float(dist(x)[0]), bounds=(w[i - 1], w[i + 1]),
-                           method="bounded", options={"xatol": 1e-12})
+    best = _refined_minimum(dist, w)
     assert a.stability_margin == pytest.approx(best.fun, abs=1e-10)
     assert a.stability_margin != pytest.approx(loop_analysis(G, p, dt=dt).stability_margin,
                                                abs=1e-4)                  # N matters here

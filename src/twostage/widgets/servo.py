@@ -116,9 +116,7 @@ class SupervisorExercise(_Exercise):
                                     v_small=self.v_small.value, v_large=self.v_large.value)
         noise = 0.005 if self.noise.value else 0.0
         load = servo.search.LOAD if self.load.value else 0.0
-        horizon = servo.studies.default_t_final(servo.STEP_SIZES)   # the results table's
-        runs = {name: servo.step_response(c, self.X.value, h=self.h, noise_std=noise, load=load,
-                                          t_final=horizon)
+        runs = {name: servo.step_response(c, self.X.value, h=self.h, noise_std=noise, load=load)
                 for name, c in (("two-stage", servo.two_stage_controller(h=self.h, gains=gains)),
                                 ("fair linear", servo.linear_controller("fair")))}
         self._show(runs, f"X = {self.X.value:g}, h = {self.h:g}"
