@@ -520,3 +520,93 @@ def test_tangent_passes_through_the_record_at_the_inflection():
     assert f.t_inflection == pytest.approx(30.0, abs=0.5)           # tau = T = 20 s
     assert f.y_inflection == pytest.approx(y[k], rel=1e-14)
     assert 52.0 < f.y_inflection < 53.5                              # 50 + 10 (1 - 2/e)
+
+
+# -- records: the shortest accepted record and strictly increasing time (issue 15) -----------
+
+def test_two_samples_are_a_record_and_repeated_instants_are_not():
+    # _record promises "at least 2 samples": a two-sample record flat within the band is
+    # steady after T_s = 1 s, the second sample (band reading, timer started at sample 0)
+    d = detect_steady_state([0.0, 1.0], [5.0, 5.0], stabilization_time=1.0, deviation=1.0,
+                            require_departure=False)
+    assert d.fired and d.index == 1 and d.time == 1.0
+    with pytest.raises(ValueError, match="at least 2 samples, got 1"):
+        detect_steady_state([0.0], [5.0], stabilization_time=1.0, deviation=1.0)
+    # a repeated instant (dt = 0) is not strictly increasing, in both entry points
+    with pytest.raises(ValueError, match="strictly increasing"):
+        detect_steady_state([0.0, 1.0, 1.0, 2.0], [5.0] * 4, stabilization_time=1.0,
+                            deviation=1.0)
+    t = np.array([0.0, 1.0, 2.0, 2.0, 3.0, 4.0, 5.0])
+    with pytest.raises(ValueError, match="strictly increasing"):
+        two_point_fit(t, 1.0 - np.exp(-np.maximum(t - 1.0, 0.0)), 1.0, 1.0)
+
+
+# -- "the response does not move": |y_end - y0| <= 1e-9 max(1, max|y|) (issue 15) ------------
+
+def _fopdt_record(scale):
+    t = np.arange(0.0, 200.0, 0.5)
+    y = scale * REFERENCE_MODEL.step_response(t, t_step=10.0, du=1.0) / REFERENCE_MODEL.gain
+    return t, y
+
+
+@pytest.mark.parametrize("scale, moves", [
+    (1.5e-9, True),        # |y| < 1: the threshold is 1e-9 absolute
+    (0.5e-9, False),
+    (2.0e3 * 1.5e-9, True),  # |y| = 3e-6 < 1: still absolute
+])
+def test_the_no_movement_threshold_is_absolute_below_one(scale, moves):
+    t, y = _fopdt_record(scale)
+    if moves:
+        m = two_point_fit(t, y, 10.0, 1.0, y_final=scale).model
+        # the identified gain is the move itself (du = 1), so the record was accepted as is
+        assert m.gain == pytest.approx(scale, rel=1e-9)
+    else:
+        with pytest.raises(ValueError, match="does not move"):
+            two_point_fit(t, y, 10.0, 1.0, y_final=scale)
+
+
+def test_the_no_movement_threshold_is_inclusive_and_relative_above_one():
+    t, y = _fopdt_record(1.0)
+    # exactly on the threshold (baseline 0, final level 1e-9, max|y| <= 1): does not move
+    with pytest.raises(ValueError, match="does not move"):
+        two_point_fit(t, y * 1e-9, 10.0, 1.0, y_final=1e-9)
+    # a 1000 % offset: the threshold is 1e-9 * 1000 = 1e-6, so a 5e-7 move does not count
+    with pytest.raises(ValueError, match="does not move"):
+        two_point_fit(t, 1000.0 + 5e-7 * y, 10.0, 1.0, y_final=1000.0 + 5e-7)
+    m = two_point_fit(t, 1000.0 + 5e-6 * y, 10.0, 1.0, y_final=1000.0 + 5e-6).model
+    assert m.gain == pytest.approx(5e-6, rel=1e-3)       # 1e-3: 1000 + 5e-6 y keeps 10 digits
+
+
+# -- the tank's own equations (tank.py docstring; issue 15) -----------------------------------
+
+def test_tank_rhs_is_torricelli_below_the_rim_and_spills_at_it():
+    tank = lab_tank()
+    u = tank.operating_point(50.0) + 10.0
+    inflow = math.sqrt(float(tank.static_characteristic(u)))
+    for y in (0.0, 0.25, 0.81, 50.0, 99.0):       # dy/dt = beta (sqrt(y_s(u)) - sqrt(y))
+        assert tank.rhs(np.array([y]), np.array([u]))[0] == pytest.approx(
+            tank.beta * (inflow - math.sqrt(y)), rel=1e-12)
+    # a level below 0 (a solver overshoot) drains like an empty tank
+    assert tank.rhs(np.array([-1e-3]), np.array([u]))[0] == pytest.approx(tank.beta * inflow)
+    # at the rim: inflow above the outflow cannot raise the level; outflow still drains
+    full = tank.operating_point(99.9) + 20.0
+    assert tank.rhs(np.array([100.0]), np.array([full]))[0] == 0.0
+    assert tank.rhs(np.array([100.0]), np.array([0.0]))[0] == pytest.approx(
+        tank.beta * (math.sqrt(float(tank.static_characteristic(0.0))) - 10.0))
+
+
+def test_tank_parameter_ranges_are_the_documented_ones():
+    # level: the open interval (0, 100) %; threshold: the closed interval [0, 100] %
+    for level in (0.0, 100.0):
+        with pytest.raises(ValueError, match=r"level must lie in \(0.0, 100.0\)"):
+            lab_tank(level=level)
+    assert lab_tank(level=4.5, gain=1.7, width=2.5).linearise(4.5).gain == pytest.approx(1.7)
+    assert lab_tank(level=0.9, gain=0.1, width=2.5).linearise(0.9).gain == pytest.approx(0.1)
+    for threshold in (0.0, 0.5, 100.0):
+        assert lab_tank(threshold=threshold).threshold == threshold
+        assert LabTank(beta=0.1, slope=1.0, threshold=threshold, width=1.0,
+                       delay=1.0).threshold == threshold
+    with pytest.raises(ValueError, match=r"threshold must lie in \[0.0, 100.0\]"):
+        lab_tank(threshold=100.5)
+    with pytest.raises(ValueError, match=r"threshold must lie in \[0.0, 100.0\]"):
+        LabTank(beta=0.1, slope=1.0, threshold=100.5, width=1.0, delay=1.0)

@@ -147,9 +147,9 @@ class LabTank:
         """dx/dt for state x = [level %] and delayed drive u = [%]."""
         y = x[0]
         inflow = math.sqrt(self._y_s(float(u[0])))
-        dy = self.beta * (inflow - math.sqrt(y if y > 0.0 else 0.0))
-        if y >= 100.0 and dy > 0.0:                         # spills over the rim
-            dy = 0.0
+        dy = self.beta * (inflow - math.sqrt(max(y, 0.0)))
+        if y >= 100.0:                                      # spills over the rim
+            dy = min(dy, 0.0)
         return np.array([dy])
 
     def plant(self, level=50.0, *, substeps=2):
@@ -163,8 +163,7 @@ class LabTank:
 
     def _y_s(self, u):
         z = (np.asarray(u, dtype=float) - self.threshold) / self.width
-        out = self.slope * self.width * np.logaddexp(0.0, z)  # softplus, overflow-safe
-        return float(out) if np.ndim(out) == 0 else out
+        return self.slope * self.width * np.logaddexp(0.0, z)  # softplus, overflow-safe
 
 
 def _level(x):
@@ -204,7 +203,6 @@ def lab_tank(*, gain=1.7, time_constant=64.5, delay=6.0, level=50.0, threshold=2
     time_constant = v.positive(time_constant, "time_constant", what="T_Z, s")
     delay = v.nonnegative(delay, "delay", what="T_0, s")
     level = v.in_range(level, "level", 0.0, 100.0, closed=(False, False), what="%")
-    threshold = v.in_range(threshold, "threshold", 0.0, 100.0, what="%")
     width = v.positive(width, "width", what="%")
     beta = 2.0 * math.sqrt(level) / time_constant
     ratio = level / (gain * width)                  # softplus(z) / logistic(z) = ratio
@@ -217,4 +215,5 @@ def lab_tank(*, gain=1.7, time_constant=64.5, delay=6.0, level=50.0, threshold=2
                          f"with width {width!r}")
     z = optimize.brentq(f, -30.0, ratio + 30.0, xtol=1e-14)
     slope = gain * (1.0 + math.exp(-z))
+    # LabTank validates threshold (and everything else it stores)
     return LabTank(beta=beta, slope=slope, threshold=threshold, width=width, delay=delay)
