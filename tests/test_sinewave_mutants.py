@@ -477,6 +477,32 @@ def test_sampled_stability_margin_is_min_distance_of_the_sampled_loop(dt):
     assert a.stability_margin < loop_analysis(G, p).stability_margin
 
 
+def test_sampled_margin_grid_ends_at_the_nyquist_frequency(monkeypatch):
+    # _stability_margin's docstring: the grid runs to the Nyquist frequency pi/h for a
+    # sampled loop (its log10 passed as `nyquist`), and to 1e4 rad/s or two decades past
+    # the crossovers for a continuous one. A loop whose only dip lies at 5e4 rad/s, beyond
+    # both 1e4 and two decades past its crossover (1 rad/s), but below pi/h = 1e5 rad/s:
+    # the sampled rule must find it, the continuous rule cannot.
+    from twostage.sinewave import verification
+
+    def loop_at(w):               # |1 + L| = 1 except a dip to 0.3 around 5e4 rad/s
+        return -0.7 * np.exp(-((np.log10(w) - math.log10(5e4)) / 0.02) ** 2) + 0j
+
+    assert verification._stability_margin(loop_at, (1.0, math.nan), 5.0) == pytest.approx(
+        0.3, abs=1e-9)
+    assert verification._stability_margin(loop_at, (1.0, math.nan), None) == pytest.approx(
+        1.0, abs=1e-6)
+    # loop_analysis passes log10(pi/h) for a sampled loop and None for a continuous one
+    seen = []
+    real = verification._stability_margin
+    monkeypatch.setattr(verification, "_stability_margin",
+                        lambda f, c, nyquist: seen.append(nyquist) or real(f, c, nyquist))
+    G, p = sinewave.motor_model("medium"), PIDParameters(6.0, 0.8, 0.2)
+    loop_analysis(G, p, dt=1e-5)
+    loop_analysis(G, p)
+    assert seen == [pytest.approx(math.log10(math.pi / 1e-5), abs=1e-12), None]
+
+
 def test_sampled_loop_stability_is_decided_by_the_unit_circle(capsys):
     # 1/(s+1)^3 under PID(1, 2, 0.5) at h = 0.3: stable below the sampled gain margin,
     # unstable above it (the time-domain check: test_sampled_gain_margin_is_...)
@@ -547,6 +573,36 @@ def test_fit_sine_window_is_the_last_whole_periods():
     assert (f.amplitude, f.phase) == pytest.approx((0.7, 0.4), abs=1e-9)
 
 
+def test_fit_sine_window_keeps_its_first_sample_at_long_periods():
+    # omega = 3.7e-3 rad/s: T = 1698 s, 100 samples a period, 3 periods. The window start
+    # t[-1] + h - 3 T lands 9e-13 s after t[0] in floating point; the window [start, end)
+    # must still hold all 300 samples (a tolerance of 1e-9 T = 1.7e-6 s absorbs the
+    # rounding; one of 1e-9 / T = 6e-13 s would drop t[0] and fit 299 samples)
+    omega = 3.7e-3
+    T = 2 * math.pi / omega
+    t = np.arange(300) * (T / 100)
+    assert t[-1] + T / 100 - 3 * T > t[0]          # the rounding this test is about
+    f = sinewave.fit_sine(t, 0.3 + np.sin(omega * t + 0.2), omega)
+    assert f.periods == 3 and f.start == t[0]
+    assert (f.amplitude, f.phase, f.offset) == pytest.approx((1.0, 0.2, 0.3), abs=1e-9)
+
+
+def test_fit_sine_refuses_samples_that_do_not_determine_the_sine():
+    # three unknowns c, a, b: fewer than 3 samples cannot determine them
+    for n in (1, 2):
+        with pytest.raises(ValueError, match=f"t must hold at least 3 samples.*got {n}"):
+            sinewave.fit_sine(np.arange(n) * 0.5, np.ones(n), math.pi, min_periods=1)
+    # 2 samples a period at the zeros of sin(omega t): the sin column vanishes (rank 2), so
+    # a least-squares answer would be the minimum-norm guess, not the sine
+    t = np.arange(8) * 1.0                         # omega = pi: T = 2 s, 4 periods
+    with pytest.raises(ValueError, match="do not determine the sine.*rank 2"):
+        sinewave.fit_sine(t, np.sin(math.pi * t + 0.3), math.pi)
+    # 3 samples a period determine it exactly
+    t = np.arange(12) * (2.0 / 3.0)
+    f = sinewave.fit_sine(t, 0.5 + np.sin(math.pi * t + 0.3), math.pi)
+    assert (f.amplitude, f.phase, f.offset) == pytest.approx((1.0, 0.3, 0.5), abs=1e-12)
+
+
 def test_fit_sine_needs_min_periods():
     h = 0.01
     t = np.arange(0, 399) * h                          # 1.99 + h = 3.99 s: one whole period
@@ -567,8 +623,8 @@ def test_fit_sine_needs_min_periods():
         sinewave.fit_sine(t, y, 0.0)
     with pytest.raises(ValueError, match="^y must have 399 elements"):
         sinewave.fit_sine(t, y[:-1], math.pi)
-    with pytest.raises(ValueError, match="too few periods"):
-        sinewave.fit_sine([0.0], [1.0], 10.0, min_periods=1)   # one sample spans no period
+    with pytest.raises(ValueError, match="too few periods"):       # 3 samples, 0.3 s:
+        sinewave.fit_sine([0.0, 0.1, 0.2], [1.0] * 3, 1.0, min_periods=1)  # T = 6.28 s
 
 
 # ----------------------------------------------------------------------------- motor model

@@ -77,7 +77,9 @@ def fit_sine(t, y, omega, *, periods=None, min_periods=2):
     Raises
     ------
     ValueError
-        If the record holds fewer whole periods than `min_periods` or `periods`.
+        If the record holds fewer whole periods than `min_periods` or `periods`, or
+        if its samples do not determine c, a and b (fewer than 3 in the window, or
+        a sampling that aliases ω, such as exactly 2 samples per period).
 
     Notes
     -----
@@ -102,8 +104,11 @@ def fit_sine(t, y, omega, *, periods=None, min_periods=2):
     y = v.vector(y, "y", length=t.size, what="output samples")
     omega = v.positive(omega, "omega", what="excitation frequency, rad/s")
     min_periods = v.integer(min_periods, "min_periods", minimum=1)
+    if t.size < 3:
+        raise ValueError(f"t must hold at least 3 samples for the 3 unknowns c, a, b, "
+                         f"got {t.size}")
     T = 2 * math.pi / omega
-    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    dt = float(np.median(np.diff(t)))
     available = int(math.floor((t[-1] - t[0] + dt) / T + 1e-9))
     if periods is not None:
         periods = v.integer(periods, "periods", minimum=1)
@@ -116,7 +121,11 @@ def fit_sine(t, y, omega, *, periods=None, min_periods=2):
     sel = t >= start - 1e-9 * T
     ts, ys = t[sel], y[sel]
     X = np.column_stack([np.ones_like(ts), np.sin(omega * ts), np.cos(omega * ts)])
-    coef, *_ = np.linalg.lstsq(X, ys, rcond=None)
+    coef, _, rank, _ = np.linalg.lstsq(X, ys, rcond=None)
+    if rank < 3:
+        raise ValueError(f"the samples do not determine the sine at omega={omega!r}: the "
+                         f"{wanted}-period window holds {ts.size} samples of rank {rank}; "
+                         f"sample more than twice per period 2*pi/omega = {T:.4g} s")
     c, a, b = coef
     residual = ys - X @ coef
     return SineFit(amplitude=float(math.hypot(a, b)), phase=float(math.atan2(b, a)),
