@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 from twostage.identification import (
-    FOPDT,
     LABORATORY_NOISE_STD,
     REFERENCE_MODEL,
     LabTank,
@@ -80,7 +79,10 @@ def test_seeded_noise_is_reproducible():
     c = autotune(lab_tank(), seed=6, **kw)
     np.testing.assert_array_equal(a.y, b.y)
     assert not np.array_equal(a.y, c.y)
-    assert isinstance(a.model, FOPDT)
+    # the same seed gives the same identified model; noise is what changes it
+    assert (a.model.gain, a.model.time_constant, a.model.delay) == (
+        b.model.gain, b.model.time_constant, b.model.delay)
+    assert a.model.time_constant != c.model.time_constant
 
 
 def test_validation():

@@ -36,6 +36,7 @@ from twostage.sinewave import (
     robust_pid,
     sampled_pid,
     sine_experiment,
+    verification,
 )
 
 LAG3 = control.tf([1], [1, 3, 3, 1])             # 1/(s + 1)^3: ω_c = √3, K_c = 8
@@ -483,8 +484,6 @@ def test_sampled_margin_grid_ends_at_the_nyquist_frequency(monkeypatch):
     # the crossovers for a continuous one. A loop whose only dip lies at 5e4 rad/s, beyond
     # both 1e4 and two decades past its crossover (1 rad/s), but below pi/h = 1e5 rad/s:
     # the sampled rule must find it, the continuous rule cannot.
-    from twostage.sinewave import verification
-
     def loop_at(w):               # |1 + L| = 1 except a dip to 0.3 around 5e4 rad/s
         return -0.7 * np.exp(-((np.log10(w) - math.log10(5e4)) / 0.02) ** 2) + 0j
 

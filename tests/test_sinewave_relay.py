@@ -127,10 +127,16 @@ def test_ziegler_nichols_moves_critical_point_to_paper_value():
     assert L.imag == pytest.approx(-0.6 * (math.pi / 4 - 1 / math.pi), rel=1e-12)
 
 
-@pytest.mark.parametrize("position", [1, 2, 3])
-def test_experiment_diagram_draws(position):
+@pytest.mark.parametrize("position, row", [(1, 3.1), (2, 2.0), (3, 0.9)])
+def test_experiment_diagram_sets_the_switch(position, row):
+    # Fig. 1: the three sources (PID, sine generator, relay) are drawn in rows 3.1, 2.0 and
+    # 0.9; the switch SB (the one thick line) joins the chosen row to the plant input
     ax = sinewave.experiment_diagram(position=position)
-    assert ax.patches                                  # boxes and arrows were drawn
+    texts = {t.get_text() for t in ax.texts}
+    assert {"PID $G_R(s)$", r"sine $U_0\sin\omega_n t$", "relay $\\pm d$", "plant $G(s)$",
+            "SB"} <= texts
+    (switch,) = [ln for ln in ax.lines if ln.get_linewidth() == 2.2]
+    assert list(switch.get_xdata()) == [4.8, 5.5] and list(switch.get_ydata()) == [row, 2.0]
 
 
 def test_experiment_diagram_rejects_bad_position():
