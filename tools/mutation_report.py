@@ -62,7 +62,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "cdm": (
         ["cdm/_standard.py", "cdm/_design.py", "cdm/_analysis.py", "cdm/model.py"],
-        ["tests/test_cdm.py", "tests/test_cdm_mutants.py"],
+        ["tests/test_cdm.py", "tests/test_cdm_mutants.py", "tests/test_cdm_standard_mutants.py"],
     ),
     "sinewave": (
         ["sinewave/_lti.py", "sinewave/design.py", "sinewave/identification.py",
