@@ -254,11 +254,12 @@ class TwoStageController:
     gains : TwoStageGains
         PDI gains and supervisor thresholds.
     lookahead : float
-        Look-ahead of the time-optimal law in units of h.
+        Look-ahead of the time-optimal law in units of h (default 1; the tuned
+        controller of :func:`two_stage` uses :data:`TWO_STAGE_LOOKAHEAD`).
     dt : float
-        Sampling period h.
+        Sampling period h (default 0.05 s).
     u_max, tau : float
-        Control limit and the model's time constant.
+        Control limit and the model's time constant (default 1 and 1 s).
 
     Attributes
     ----------
