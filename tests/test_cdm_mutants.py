@@ -29,6 +29,7 @@ import pytest
 from scipy import optimize
 
 from twostage import cdm
+from twostage.cdm import _design as cdm_design
 from twostage.cdm import routh_hurwitz, stability_conditions
 from twostage.pid import DiscretePID
 
@@ -895,3 +896,186 @@ def test_discrete_controller_is_the_tustin_map_of_f_over_a_and_b_over_a(paper):
         A = np.polyval(paper.A, s)
         np.testing.assert_allclose(H.ravel(), [paper.F[0] / A, -np.polyval(paper.B, s) / A],
                                    rtol=1e-12)
+
+
+# --- third round: survivors of _design (Tab. 1, the Diophantine solve, the saturation loop) ---
+
+@pytest.mark.parametrize("disturbance, condition", [
+    ("none", "-"), ("step", "l0 = 0"), ("ramp", "l0 = l1 = 0"), ("impulse", "-"),
+    ("sinusoid", "-")])
+def test_controller_degrees_carry_the_row_of_tab_1(disturbance, condition):
+    # the condition column as printed in the paper's Tab. 1; the result names its row and m
+    d = cdm.controller_degrees(3, disturbance)
+    assert (d.disturbance, d.m, d.condition) == (disturbance, 3, condition)
+
+
+def test_controller_degrees_default_is_the_step_row():
+    # signature default disturbance="step": Tab. 1 row "skokowe" (m, m, 2m, l0 = 0)
+    d = cdm.controller_degrees(2)
+    assert d.disturbance == "step"
+    assert (d.degree_A, d.degree_B, d.degree_P, d.zero_low, d.condition) == (2, 2, 4, 1, "l0 = 0")
+
+
+def test_design_names_gamma_and_keeps_the_plant(paper):
+    with pytest.raises(ValueError, match="gamma must be one-dimensional"):
+        cdm.design(PAPER_G, tau=1.6, gamma=[[2.5, 2.0, 2.0]])
+    # CDMDesign.plant is N(s)/D(s) used for the design (the paper's G of eq. 11)
+    s = np.array([0.0, 0.5j, 2.0j])
+    np.testing.assert_allclose(_at(paper.plant, s), _at(PAPER_G, s), rtol=1e-15)
+    np.testing.assert_allclose(_at(paper.plant, s), np.polyval(paper.N, s) / np.polyval(paper.D, s),
+                               rtol=1e-15)
+
+
+def test_plant_polynomials_refuse_an_unspecified_timebase():
+    # dt = None is python-control's "unspecified" timebase, not dt = 0 (the message's rule)
+    with pytest.raises(ValueError, match="continuous-time \\(dt = 0\\)"):
+        cdm.plant_polynomials(control.tf([1.0], [1.0, 1.0], None))
+
+
+def test_plant_variations_of_an_integer_coefficient_plant():
+    # control.tf keeps integer coefficients as int64; Fig. 6 moves each d_i by +-0.1, so the
+    # varied D of (s + 1)(s + 2) = s^2 + 3 s + 2 must be D +- 0.1 at that power (exact to
+    # rounding of d_i +- 0.1)
+    d = cdm.design(control.tf([2], [1, 3, 2]), tau=1.0)
+    D = np.array([1.0, 3.0, 2.0])
+    for pv in cdm.plant_variations(d, n=20):
+        expected = D.copy()
+        expected[2 - pv.i] += pv.delta
+        np.testing.assert_allclose(pv.D, expected, rtol=1e-15)
+
+
+@pytest.mark.parametrize("name, args", [
+    ("D", ([0.0, 0.0], [1.0], [1.0, 1.0])),
+    ("N", ([1.0, 1.0], [0.0], [1.0, 1.0])),
+    ("P", ([1.0, 1.0], [1.0], [0.0, 0.0, 0.0])),
+])
+def test_solve_diophantine_refuses_the_zero_polynomial(name, args):
+    with pytest.raises(ValueError, match=f"{name} must have a non-zero coefficient"):
+        cdm.solve_diophantine(*args, degree_A=0, degree_B=0)
+
+
+@pytest.mark.parametrize("D, N, P, degrees, top", [
+    # deg D + deg A = 1 + 3 = 4 (l_3 s^3 alone, zero_low = 3): square count, P linear
+    ([1.0, 1.0], [1.0], [1.0, 2.0], dict(degree_A=3, degree_B=0, zero_low=3), 4),
+    # deg D + deg A = 2 + 2 = deg P + 1 exactly (the paper's plant, P of degree 3)
+    ([1.0, 0.2, 1.0], [1.0], [1.0, 2.0, 2.0, 1.0], dict(degree_A=2, degree_B=0), 4),
+    # deg N + deg B = 3 + 1 = 4 > deg P = 2 (N of higher degree than D)
+    ([1.0], [1.0, 1.0, 1.0, 1.0], [1.0, 2.0, 1.0], dict(degree_A=0, degree_B=1), 4),
+    # deg N + deg B = 2 + 1 = deg P + 1 exactly
+    ([1.0], [1.0, 1.0, 1.0], [1.0, 2.0, 1.0], dict(degree_A=0, degree_B=1), 3),
+])
+def test_solve_diophantine_refuses_terms_above_deg_p(D, N, P, degrees, top):
+    # square systems (deg P + 1 = unknowns) whose D A + N B reaches above s^(deg P): those
+    # coefficients would be unconstrained; the message states both degrees
+    with pytest.raises(ValueError, match=f"over-determined: D A \\+ N B has degree {top} but P "
+                                         f"has degree {len(P) - 1}"):
+        cdm.solve_diophantine(D, N, P, **degrees)
+
+
+def test_solve_diophantine_count_errors_point_to_tab_1():
+    # the messages teach the fix: Tab. 1 degrees (controller_degrees) make the system square
+    D, N = [1.0, 0.2, 1.0], [1.0]
+    P = cdm.target_polynomial(1.6, [2.5, 2.0, 2.0])
+    for degrees in (dict(degree_A=1, degree_B=1), dict(degree_A=2, degree_B=2)):
+        with pytest.raises(ValueError, match="degrees from Tab\\. 1 \\(controller_degrees\\)"):
+            cdm.solve_diophantine(D, N, P, **degrees)
+
+
+def test_solve_diophantine_balancing_reads_a0_and_an_only():
+    # (s + 1)(s - 1) + 2 = s^2 + 1: a target with a_1 = 0 (not Hurwitz, but the equation
+    # is plain linear algebra); the scale s = w0 sigma uses a_0 and a_n, both non-zero.
+    # Exact in binary: rounding only
+    A, B = cdm.solve_diophantine([1.0, 1.0], [1.0], [1.0, 0.0, 1.0], degree_A=1, degree_B=0)
+    np.testing.assert_allclose(A, [1.0, -1.0], rtol=1e-14)
+    np.testing.assert_allclose(B, [2.0], rtol=1e-14)
+    # n = 4 with a_3 = a_1 = 0: (s^2 + 0.2 s + 1)(l2 s^2 + l1 s) + k2 s^2 + k1 s + k0
+    A, B = cdm.solve_diophantine([1.0, 0.2, 1.0], [1.0], [1.0, 0.0, 3.0, 0.0, 1.0],
+                                 degree_A=2, degree_B=2, zero_low=1)
+    P = np.polyadd(np.polymul([1.0, 0.2, 1.0], A), B)
+    np.testing.assert_allclose(P, [1.0, 0.0, 3.0, 0.0, 1.0], rtol=1e-14, atol=1e-14)
+
+
+@pytest.mark.parametrize("gain", [1e-14, 1e14])
+def test_solve_diophantine_is_invariant_to_the_plant_gain(gain):
+    # D A + N B = P with N -> c N is solved by the same A and B / c (the unit of the plant's
+    # output is arbitrary); the paper's eq. (16)-(20) with c = 1e+-14, to rounding (1e-12)
+    P = [0.0524288, 0.32768, 1.024, 1.6, 1.0]
+    A0, B0 = cdm.solve_diophantine([1.0, 0.2, 1.0], [1.0], P, degree_A=2, degree_B=2, zero_low=1)
+    A, B = cdm.solve_diophantine([1.0, 0.2, 1.0], [gain], P, degree_A=2, degree_B=2, zero_low=1)
+    np.testing.assert_allclose(A, A0, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(B * gain, B0, rtol=1e-12)
+
+
+# tau_for_saturation against a peak of closed form: peak_control replaced by b / tau, so the
+# boundary max |u| = u_max = 1 lies at tau = b exactly, and the search can be checked step by step
+# (plant gain 10: the steady control D(0)/N(0) = 0.1 is below u_max)
+def _search(monkeypatch, b, **kwargs):
+    monkeypatch.setattr(cdm_design, "peak_control", lambda d: b / d.tau)
+    return cdm.tau_for_saturation(control.tf([10.0], [1.0, 0.2, 1.0]), u_max=1.0, **kwargs)
+
+
+def test_saturation_search_brackets_by_doubling_or_halving(monkeypatch):
+    # docstring: from tau_start, tau is doubled (or halved) until the boundary is bracketed
+    r = _search(monkeypatch, 10.0)                          # tau_start = 1.0 saturates: doubling
+    assert r.history[0, :5].tolist() == [1.0, 2.0, 4.0, 8.0, 16.0]
+    r = _search(monkeypatch, 0.1, tau_start=2.0)            # within the limit: halving
+    assert r.history[0, :6].tolist() == [2.0, 1.0, 0.5, 0.25, 0.125, 0.0625]
+    # the default tau_start is 1.0
+    r = _search(monkeypatch, 0.1)
+    assert r.history[0, :2].tolist() == [1.0, 0.5]
+
+
+@pytest.mark.parametrize("b, tau_start", [
+    (1.0, 1.0),                       # tau_start itself on the boundary
+    (1.0, 0.25),                      # reached by doubling: 0.25, 0.5, 1
+    (1.0, 4.0),                       # reached by halving: 4, 2, 1 (then 0.5 saturates)
+    (float(np.sqrt(2.0)), 1.0),       # the first bisection point sqrt(1 * 2) of [1, 2]
+])
+def test_saturation_search_limit_is_inclusive(monkeypatch, b, tau_start):
+    # |u| <= u_max (docstring): a tau whose peak equals u_max is within the limit, and the
+    # result is the smallest evaluated tau within it
+    r = _search(monkeypatch, b, tau_start=tau_start)
+    assert r.tau == b and r.peak_u == 1.0 and r.design.tau == b
+    within = r.history[0, r.history[1] <= 1.0]
+    assert r.tau == within.min()
+
+
+@pytest.mark.parametrize("b, found", [(2.0**40, True), (2.0**40.5, False), (2.0**-39.5, True),
+                                      (2.0**-40, False)])
+def test_saturation_search_bracket_range(monkeypatch, b, found):
+    # docstring: the boundary must be bracketed in [tau_start / 2^40, tau_start * 2^40]: above
+    # it no tau there is within the limit (b > 2^40), below it every tau there is (b <= 2^-40)
+    if found:
+        assert _search(monkeypatch, b).tau == pytest.approx(b, rel=1e-3)    # rtol = 1e-3
+    else:
+        with pytest.raises(ValueError, match="no bracket found"):
+            _search(monkeypatch, b)
+
+
+def test_saturation_search_max_iter_counts_designs(monkeypatch):
+    # max_iter limits the designs evaluated: a search that needs k designs succeeds with
+    # max_iter = k and fails with k - 1
+    k = _search(monkeypatch, 10.0).history.shape[1]
+    assert _search(monkeypatch, 10.0, max_iter=k).history.shape[1] == k
+    with pytest.raises(ValueError, match=f"did not converge in max_iter={k - 1} designs"):
+        _search(monkeypatch, 10.0, max_iter=k - 1)
+    # an rtol below the float resolution of tau cannot be met (the bisection stalls between
+    # neighbouring floats): the default limit, 200 designs, ends the search
+    with pytest.raises(ValueError, match="did not converge in max_iter=200 designs"):
+        _search(monkeypatch, 10.0, rtol=1e-17)
+
+
+def test_saturation_search_passes_gamma_and_disturbance():
+    r = cdm.tau_for_saturation(PAPER_G, u_max=5.0, gamma=[3.0, 2.5], disturbance="none")
+    assert r.design.disturbance == "none" and r.design.gamma.tolist() == [3.0, 2.5]
+    assert r.peak_u <= 5.0
+
+
+def test_saturation_search_steady_control_is_d0_over_n0():
+    # G = 2/(s^2 + 0.2 s + 1): u -> D(0)/N(0) = 0.5 for a unit step (eq. 8: F = P(0)/N(0));
+    # u_max = 0.8 is above it and reachable, u_max = 0.5 is not
+    G = control.tf([2.0], [1.0, 0.2, 1.0])
+    r = cdm.tau_for_saturation(G, u_max=0.8)
+    assert 0.5 < r.peak_u <= 0.8
+    with pytest.raises(ValueError, match="\\|D\\(0\\)/N\\(0\\)\\| = 0.5 for a unit step"):
+        cdm.tau_for_saturation(G, u_max=0.5)

@@ -124,9 +124,9 @@ def controller_degrees(m, disturbance="step"):
 
 
 def _trim(p):
+    """Coefficients `p` (highest power first, not all zero) without their leading zeros."""
     p = np.asarray(p, dtype=float)
-    nz = np.flatnonzero(np.abs(p) > 0)
-    return p[nz[0]:] if nz.size else np.zeros(1)
+    return p[np.flatnonzero(p)[0]:]
 
 
 def plant_polynomials(plant):
@@ -146,10 +146,10 @@ def plant_polynomials(plant):
         raise ValueError(f"plant must be SISO, got {plant.noutputs}x{plant.ninputs}")
     if not plant.isctime(strict=True):
         raise ValueError("plant must be continuous-time (dt = 0)")
-    N = _trim(plant.num[0][0])
-    D = _trim(plant.den[0][0])
-    if not np.any(N):
+    if not np.any(plant.num[0][0]):
         raise ValueError("plant must have a non-zero numerator N(s)")
+    N = _trim(plant.num[0][0])
+    D = _trim(plant.den[0][0])           # python-control refuses a zero denominator
     if N.size > D.size:
         raise ValueError(f"plant must be proper (deg N <= deg D, paper eq. 1), got deg N = "
                          f"{N.size - 1} > deg D = {D.size - 1}")
@@ -184,7 +184,8 @@ def solve_diophantine(D, N, P, *, degree_A, degree_B, zero_low=0):
     ValueError
         If the system is over- or under-determined (the number of equations
         deg P + 1 differs from the number of unknowns), or singular (N and D
-        share a root, or N(0) = 0 while A(0) = 0 is imposed).
+        share a root, or N(0) = 0 while A(0) = 0 is imposed); if D, N or P is
+        the zero polynomial.
 
     References
     ----------
@@ -200,9 +201,14 @@ def solve_diophantine(D, N, P, *, degree_A, degree_B, zero_low=0):
     >>> A.round(4).tolist(), B.round(4).tolist()
     ([0.0524, 0.3172, 0.0], [0.9081, 1.2828, 1.0])
     """
-    D = _trim(v.vector(D, "D", what="plant denominator"))
-    N = _trim(v.vector(N, "N", what="plant numerator"))
-    P = _trim(v.vector(P, "P", what="target polynomial"))
+    D = v.vector(D, "D", what="plant denominator")
+    N = v.vector(N, "N", what="plant numerator")
+    P = v.vector(P, "P", what="target polynomial")
+    for name, p in (("D", D), ("N", N), ("P", P)):
+        if not np.any(p):
+            raise ValueError(f"{name} must have a non-zero coefficient (the zero polynomial has "
+                             f"no degree)")
+    D, N, P = _trim(D), _trim(N), _trim(P)
     degree_A = v.integer(degree_A, "degree_A", minimum=0)
     degree_B = v.integer(degree_B, "degree_B", minimum=0)
     zero_low = v.integer(zero_low, "zero_low", minimum=0)
@@ -223,39 +229,37 @@ def solve_diophantine(D, N, P, *, degree_A, degree_B, zero_low=0):
             f"Diophantine system is under-determined: deg P + 1 = {n_eq} equations for "
             f"{n_un} controller coefficients; raise deg P (longer gamma) or lower the "
             f"controller degrees; {hint}")
+    top = max(D.size - 1 + degree_A, N.size - 1 + degree_B)    # degree of D A + N B
+    if top >= n_eq:
+        # terms above s^(deg P) would be unconstrained; the counting above excludes this
+        # for Tab. 1 structures, but guard custom degrees
+        raise ValueError(f"Diophantine system is over-determined: D A + N B has degree {top} "
+                         f"but P has degree {n_eq - 1}; lower the controller degrees")
     # Balance the powers of s: with s = w0 sigma, w0 = (|a_0/a_n|)^(1/n), the target's
     # coefficients are of one order of magnitude (for a CDM target w0 ~ 1/tau), which keeps
-    # the solve accurate to relative rounding in every a_i even when P_T spans many decades.
+    # the solve accurate when P_T spans many decades (paper plant, backward error of D A + N B
+    # against |D||A| + |N||B|: <= 2e-14 for tau >= 1, 2e-11 at tau = 0.01, 4e-7 at 1e-4).
     pa = P[::-1]
-    w0 = (abs(pa[0] / pa[-1])) ** (1.0 / (n_eq - 1)) if n_eq > 1 and pa[0] != 0 else 1.0
+    # (n_eq >= 2 here: a square system has at least one l_i and one k_i)
+    w0 = (abs(pa[0] / pa[-1])) ** (1.0 / (n_eq - 1)) if pa[0] != 0 else 1.0
     da = D[::-1] * w0 ** np.arange(D.size)             # ascending, scaled: D(w0 sigma)
     na = N[::-1] * w0 ** np.arange(N.size)
     ps = pa * w0 ** np.arange(n_eq)
-    M = np.zeros((n_eq, n_un))
+    M = np.zeros((n_eq, n_un))        # every shifted D and N fits: deg D A + N B <= deg P
     for col, i in enumerate(range(zero_low, degree_A + 1)):   # l_i multiplies D(s) s^i
-        seg = da[: max(0, min(da.size, n_eq - i))]
-        M[i:i + seg.size, col] = seg
+        M[i:i + da.size, col] = da
     for j in range(degree_B + 1):                              # k_j multiplies N(s) s^j
-        seg = na[: max(0, min(na.size, n_eq - j))]
-        M[j:j + seg.size, n_a + j] = seg
-    if (da.size - 1 + degree_A >= n_eq) or (na.size - 1 + degree_B >= n_eq):
-        # terms above s^(deg P) would be unconstrained; the counting above excludes this
-        # for Tab. 1 structures, but guard custom degrees
-        top = max(da.size - 1 + degree_A, na.size - 1 + degree_B)
-        raise ValueError(f"Diophantine system is over-determined: D A + N B has degree {top} "
-                         f"but P has degree {n_eq - 1}; lower the controller degrees")
-    # equilibrate rows and columns (a few max-norm passes) before judging and solving
-    row_scale, col_scale = np.ones(n_eq), np.ones(n_un)
-    Ms = M.copy()
-    for _ in range(4):
-        r = np.max(np.abs(Ms), axis=1)
-        r[r == 0] = 1.0
-        Ms /= r[:, None]
-        row_scale *= r
-        c = np.max(np.abs(Ms), axis=0)
-        c[c == 0] = 1.0
-        Ms /= c
-        col_scale *= c
+        M[j:j + na.size, n_a + j] = na
+    # equilibrate before judging and solving: each row divided by its largest |entry|, then
+    # each column. One pass is the fixed point: every row keeps an entry of exactly 1 in a
+    # column whose max is 1, so a second pass divides by 1.0 exactly. A row can be zero (N(0)
+    # = 0 with l_0 = 0 fixed: singular, refused below), a column cannot (each holds all of D
+    # or of N, both non-zero)
+    row_scale = np.max(np.abs(M), axis=1)
+    row_scale[row_scale == 0] = 1.0
+    Ms = M / row_scale[:, None]
+    col_scale = np.max(np.abs(Ms), axis=0)
+    Ms /= col_scale
     cond = np.linalg.cond(Ms)
     if not np.isfinite(cond) or cond > 1e12:
         raise ValueError(f"Diophantine system is singular (condition number {cond:.3g}): "
@@ -491,8 +495,7 @@ def design(plant, *, settling_time=None, tau=None, gamma=None, disturbance="step
                          "F = P(0)/N(0) (eq. 8) gives unit steady-state gain")
     A, B = solve_diophantine(D, N, P_target, degree_A=degrees.degree_A,
                              degree_B=degrees.degree_B, zero_low=degrees.zero_low)
-    P = np.polyadd(np.polymul(D, A), np.polymul(N, B))          # eq. (7)
-    P = P[-(n + 1):]
+    P = np.polyadd(np.polymul(D, A), np.polymul(N, B))          # eq. (7), degree n
     F = np.array([P[-1] / N[-1]])                                # eq. (8)
     return CDMDesign(plant=control.tf(N, D), N=N, D=D, A=A, B=B, F=F, P=P,
                      P_target=P_target, tau=float(tau), gamma=gamma.copy(),
@@ -645,8 +648,10 @@ def tau_for_saturation(plant, *, u_max, gamma=None, disturbance="step", tau_star
     Raises
     ------
     ValueError
-        If u_max is below the steady-state control |D(0)/N(0)| (no tau helps),
-        or no tau in [tau_start / 2^40, tau_start * 2^40] satisfies the limit.
+        If u_max is not above the steady-state control |D(0)/N(0)| (no tau
+        helps), if [tau_start / 2^40, tau_start * 2^40] does not bracket the
+        boundary (no tau in it satisfies the limit, or every one does), or if
+        more than `max_iter` designs would be needed.
 
     Notes
     -----
@@ -685,15 +690,9 @@ def tau_for_saturation(plant, *, u_max, gamma=None, disturbance="step", tau_star
                              f"designs")
         return d, p
 
-    d, p = peak(tau_start)
-    best = (tau_start, d, p) if p <= u_max else None
     lo = hi = None
-    if p <= u_max:
-        hi = tau_start
-    else:
-        lo = tau_start
-    for k in range(1, 41):                            # bracket the boundary by doubling
-        if lo is not None and hi is not None:
+    for k in range(41):           # tau_start (k = 0), then bracket the boundary by halving
+        if lo is not None and hi is not None:         # (while within the limit) or doubling
             break
         tau = tau_start / 2.0**k if lo is None else tau_start * 2.0**k
         d, p = peak(tau)
