@@ -919,7 +919,8 @@ def test_controller_degrees_default_is_the_step_row():
 def test_design_names_gamma_and_keeps_the_plant(paper):
     with pytest.raises(ValueError, match="gamma must be one-dimensional"):
         cdm.design(PAPER_G, tau=1.6, gamma=[[2.5, 2.0, 2.0]])
-    # CDMDesign.plant is N(s)/D(s) used for the design (the paper's G of eq. 11)
+    # CDMDesign.plant is N(s)/D(s) used for the design (the paper's G of eq. 11): the same
+    # coefficients, so the values agree to rounding
     s = np.array([0.0, 0.5j, 2.0j])
     np.testing.assert_allclose(_at(paper.plant, s), _at(PAPER_G, s), rtol=1e-15)
     np.testing.assert_allclose(_at(paper.plant, s), np.polyval(paper.N, s) / np.polyval(paper.D, s),
