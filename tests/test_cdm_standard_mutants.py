@@ -63,9 +63,9 @@ def test_routh_hurwitz_ignores_a_constant_factor(p, expected, k):
     ([4.5, 0.92, 1.67, 2.5], False),              # test_cdm: a root pair at Re = +0.0032
 ])
 def test_routh_hurwitz_verdict_does_not_depend_on_the_time_scale(gamma, expected):
-    # tau from 1e-12 to 1e12: the coefficients a_0 tau^i / prod(...) span up to 190 decades
+    # tau from 1e-30 to 1e30: the coefficients a_0 tau^i / prod(...) span up to 240 decades
     assert _hurwitz_exact(cdm.target_polynomial(1.0, gamma)) is expected
-    for tau in 10.0 ** np.arange(-12, 13):
+    for tau in 10.0 ** np.arange(-30, 31, 2):
         for a0 in (1.0, 1e-7, 1e7):
             assert cdm.routh_hurwitz(cdm.target_polynomial(tau, gamma, a0=a0)) is expected, tau
 
@@ -82,10 +82,23 @@ def test_routh_hurwitz_second_degree_is_the_sign_rule(p, expected):
     assert cdm.routh_hurwitz(p) is expected
 
 
-def test_routh_hurwitz_quintic_with_coefficients_over_twelve_decades():
-    # roots -1e8, -4.9e-9 +- 0.1j, -4.9e-11 +- 1e-3j (numpy.roots): Hurwitz, the exact
-    # Routh array agrees; its later rows are small beside the first two
-    p = [1.0, 1e8, 1.0, 1e6, 1e-4, 1.0]
+@pytest.mark.parametrize("p", [
+    # roots -1e8, -4.9e-9 +- 0.1j, -4.9e-11 +- 1e-3j (numpy.roots); the later rows of the
+    # Routh array are small beside the first two
+    [1.0, 1e8, 1.0, 1e6, 1e-4, 1.0],
+    # a_2 a_1 = 1e400 > a_3 a_0: products of two coefficients overflow unless scaled first
+    [1.0, 1e200, 1e200, 1.0],
+])
+def test_routh_hurwitz_wide_coefficients(p):
+    assert _hurwitz_exact(p)                      # (numpy.roots returns a 0 for the cubic)
+    assert cdm.routh_hurwitz(p) is True
+
+
+def test_routh_hurwitz_roots_twelve_decades_apart():
+    # (s^2 + 1e6 s + 1e12)(s^2 + 1e-6 s + 1e-12) + O(1) terms: numpy.roots gives two pairs with
+    # damping ratio 0.5 at |s| = 1e6 and 1e-6. The balanced leading coefficient is 1e-12 of
+    # the s^2 coefficient: a relative zero test on row s^n called this "not stable" (bug)
+    p = [1.0, 1e6, 1e12, 1e6, 1.0]
     assert _hurwitz_exact(p)
     assert np.max(np.roots(p).real) < 0
     assert cdm.routh_hurwitz(p) is True

@@ -264,13 +264,14 @@ def routh_hurwitz(p):
     which is not asymptotically stable). Scaling p by a non-zero constant and
     leading zeros do not change the verdict.
 
-    Working precision: a first-column entry within 1e-12 times the largest entry
-    of its row (or of the row above) counts as zero, so a polynomial within
-    rounding of the imaginary axis is reported not stable. The verdict errs only
-    that way: it can also call "not stable" a Hurwitz polynomial whose roots'
-    magnitudes span more than about six decades, e.g. s^4 + 1e6 s^3 + 1e12 s^2
-    + 1e6 s + 1 (measured against the Routh array in exact rational
-    arithmetic on 40000 random polynomials: no false "stable").
+    Working precision: an entry of rows s^{n-1} .. s^1 within 1e-12 times the
+    largest entry of its row or the row above counts as zero, so that a
+    polynomial within rounding of the imaginary axis is reported not stable
+    (in most cases: a rounded product with a root pair on the axis can also
+    come out just stable). Measured against the Routh array in exact rational
+    arithmetic on 40000 random polynomials with roots off the axis, the
+    verdict is never a false "stable", and a false "not stable" only when the
+    roots' magnitudes span more than nine decades.
 
     Examples
     --------
@@ -302,9 +303,9 @@ def routh_hurwitz(p):
         new = np.zeros(width)
         new[:-1] = (lower[0] * upper[1:] - upper[0] * lower[1:]) / lower[0]
         rows.append(new)
-    first = np.array([r[0] for r in rows])
-    scale = np.array([max(np.max(np.abs(r)), 1e-300) for r in rows])
-    return bool(np.all(first > 1e-12 * scale))
+    # rows 1..n-1 passed the zero test above, row 0 leads with a_n > 0 and row n is a_0
+    # carried down: only the signs are left to check
+    return bool(np.all(np.array([r[0] for r in rows]) > 0))
 
 
 @dataclass(frozen=True, eq=False)
