@@ -147,3 +147,11 @@ def test_pade_check_default_horizon_is_ten_tau():
     ten = cdm.pade_check(m, d, dt=6.0, t_final=160.0)
     assert cdm.pade_check(m, d, dt=6.0, t_final=176.0).max_deviation > ten.max_deviation
     assert cdm.pade_check(m, d, dt=6.0).max_deviation == ten.max_deviation
+
+
+def test_routh_hurwitz_working_precision_boundary_is_inclusive():
+    # docstring: an entry of rows s^{n-1} .. s^1 WITHIN 1e-12 times the largest entry of its
+    # row or the row above counts as zero. s^2 + eps s + 1: row s^1 is [eps], the row above
+    # [1, 1], so eps = 1e-12 sits exactly on the rule (zero: not stable) and 2e-12 is past it
+    assert cdm.routh_hurwitz([1.0, 1e-12, 1.0]) is False
+    assert cdm.routh_hurwitz([1.0, 2e-12, 1.0]) is True
