@@ -204,17 +204,18 @@ def pid_transfer_function(K, Ti, Td=0.0, *, N=None):
     K = v.real(K, "K", what="proportional gain")
     Ti = v.positive(Ti, "Ti", what="integral time, s", allow_inf=True)
     Td = v.nonnegative(Td, "Td", what="derivative time, s")
-    s = control.tf("s")
-    C = control.tf([K], [1])
-    if math.isfinite(Ti):
-        C = C + control.tf([K], [Ti, 0])
-    if Td > 0:
-        if N is None:
-            C = C + control.tf([K * Td, 0], [1])
-        else:
-            N = v.positive(N, "N", what="derivative filter constant")
-            C = C + K * Td * s / (1 + Td * s / N)
-    return control.minreal(C, verbose=False) if Td > 0 and N is not None else C
+    if N is not None:
+        N = v.positive(N, "N", what="derivative filter constant")
+    # Over the common denominator, written out (no sum of transfer functions and no
+    # minreal, whose cancellation tolerance removes the integrator of a very slow I term):
+    # C = K (1 + 1/(Ti s) + Td s / f(s)),  f(s) = 1 + (Td/N) s  (f = 1 for the ideal PID)
+    f = np.array([0.0, 1.0]) if N is None or Td == 0 else np.array([Td / N, 1.0])
+    num = np.polyadd(f, np.polymul([Td, 0.0], [1.0]))          # f(s) + Td s
+    den = f
+    if math.isfinite(Ti):                                      # times Ti s, plus f(s)
+        num = np.polyadd(np.polymul(num, [Ti, 0.0]), f)
+        den = np.polymul(f, [Ti, 0.0])
+    return control.tf(K * np.trim_zeros(num, "f"), np.trim_zeros(den, "f"))
 
 
 def default_tracking_time(Ti, Td=0.0):
