@@ -213,7 +213,8 @@ def supervisor_rules(gains):
     """The supervisor's rule base: IF |e| small AND |y| small THEN PDI, ELSE time-optimal.
 
     Inputs are |e| and |y| with complementary shoulders, the output sets are
-    "TO" (centre 0) and "PDI" (centre 1); product inference and centre-average
+    "TO" (centre 0) and "PDI" (centre 1), complementary shoulders on [0, 1] whose
+    plateau points nearest zero give those centres; product inference and centre-average
     defuzzification (:class:`twostage.fuzzy.RuleBase`) then give the PDI's share
     o_PDI = mu_small(|e|) mu_small(|y|), a smooth blend.
     """
@@ -223,7 +224,7 @@ def supervisor_rules(gains):
                                          right_shoulder(gains.v_small, gains.v_large)),
                     name="|y|")
     out = Partition(("TO", "PDI"), (left_shoulder(0.0, 1.0), right_shoulder(0.0, 1.0)),
-                    centres=(0.0, 1.0), name="stage")
+                    name="stage")                          # centres: the plateaus' 0 and 1
     return RuleBase([e, vel], out, [["PDI", "TO"], ["TO", "TO"]])
 
 
@@ -239,7 +240,7 @@ def servo_supervisor(gains):
     o_n is the firing strength of the rules that name controller n, so
     o_PDI = mu_small(|e|) mu_small(|y|) and o_TO = 1 - o_PDI.
     """
-    return FuzzyBlend(_gate_feature, supervisor_rules(gains), normalize=True)
+    return FuzzyBlend(_gate_feature, supervisor_rules(gains))   # normalised (the default)
 
 
 class TwoStageController:
