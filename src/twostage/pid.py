@@ -209,13 +209,13 @@ def pid_transfer_function(K, Ti, Td=0.0, *, N=None):
     # Over the common denominator, written out (no sum of transfer functions and no
     # minreal, whose cancellation tolerance removes the integrator of a very slow I term):
     # C = K (1 + 1/(Ti s) + Td s / f(s)),  f(s) = 1 + (Td/N) s  (f = 1 for the ideal PID)
-    f = np.array([0.0, 1.0]) if N is None or Td == 0 else np.array([Td / N, 1.0])
-    num = np.polyadd(f, np.polymul([Td, 0.0], [1.0]))          # f(s) + Td s
+    f = np.array([0.0, 1.0]) if N is None else np.array([Td / N, 1.0])
+    num = np.polyadd(f, [Td, 0.0])                             # f(s) + Td s
     den = f
     if math.isfinite(Ti):                                      # times Ti s, plus f(s)
         num = np.polyadd(np.polymul(num, [Ti, 0.0]), f)
         den = np.polymul(f, [Ti, 0.0])
-    return control.tf(K * np.trim_zeros(num, "f"), np.trim_zeros(den, "f"))
+    return control.tf(K * num, den)          # control.tf drops the leading zero coefficients
 
 
 def default_tracking_time(Ti, Td=0.0):
