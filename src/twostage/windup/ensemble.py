@@ -16,6 +16,8 @@ rivals that need no model and the variants of the layer:
                 t_r <= t_z - t_r at t_z = 2x is the same run (t_r <= t_z / 2).
 
 :func:`synthesis` condenses the study into what a cross-chapter comparison needs.
+:func:`ratio_study` runs the layer at shorter periods, where the static model (7) fails,
+and :func:`robustness_study` the robustness scenarios, both on the same draws and window.
 """
 
 from __future__ import annotations
@@ -39,11 +41,12 @@ from .model import (
     WARMUP,
     disturbance_ensemble,
 )
-from .studies import BIAS_GAIN, LABELS, LOOPS, _loop_run, _run, compare_family
+from .studies import BIAS_GAIN, LABELS, LOOPS, _loop_run, _run, compare_family, robustness_runs
 
-__all__ = ["N_DRAWS", "TT_SWEEP", "LEADS", "BIAS_SWEEP", "Scores", "EnsembleStudy",
-           "ensemble_study", "oracle_offsets", "seed_table", "counts_table", "Synthesis",
-           "synthesis", "DESIGNER_NEEDS"]
+__all__ = ["N_DRAWS", "TT_SWEEP", "LEADS", "BIAS_SWEEP", "RATIOS", "HORIZON_TIME", "Scores",
+           "EnsembleStudy", "ensemble_study", "oracle_offsets", "seed_table", "counts_table",
+           "Synthesis", "synthesis", "DESIGNER_NEEDS", "RatioStudy", "ratio_study",
+           "ratio_table", "RobustnessStudy", "robustness_study", "robustness_table"]
 
 #: Draws per member of the family (random phases).
 N_DRAWS = 20
@@ -53,6 +56,10 @@ TT_SWEEP = (2.0, 5.0, 10.0, 20.0, 40.0, 80.0)
 LEADS = (2.0, 4.0, 6.0, 8.0, 12.0, 20.0, 40.0)
 #: Gains of the slow-bias sweep (per 2 s period).
 BIAS_SWEEP = (0.02, 0.05, 0.1, 0.2)
+#: Sampling ratios (PID samples per layer period) of :func:`ratio_study`; 10 is the paper's.
+RATIOS = (2, 3, 5, 10)
+#: Prediction horizon of the layer at every ratio (s): 40 layer samples at the paper's ratio.
+HORIZON_TIME = 80.0
 
 #: What the designer must know or have for each loop.
 DESIGNER_NEEDS = {
@@ -472,3 +479,260 @@ def synthesis(study=None):
     return Synthesis(rival=rival, gain_abs_error=gain("abs_error"), gain_mse=gain("mse"),
                      table=table, costs=costs, designer_needs=dict(DESIGNER_NEEDS),
                      n_draws=study.n_draws)
+
+
+@dataclass(frozen=True, eq=False)
+class RatioStudy:
+    """The two-stage layer and the slow bias at several layer periods (:func:`ratio_study`).
+
+    Attributes
+    ----------
+    ratios : tuple of int
+        PID samples per layer period m (the period is m * DT).
+    n_draws : int
+        Draws per member.
+    t_start : float
+        Start of the scoring window (s), the same at every ratio.
+    two_stage, slow_bias : dict of int -> Scores
+        The AR layer and the slow bias (gain by the rule, a 40 s time constant) per ratio.
+    anti_windup : Scores
+        The PID with anti-windup alone (no layer), the reference.
+    horizons : dict of int -> int
+        The AR layer's prediction horizon in layer samples (about :data:`HORIZON_TIME`).
+    first_prediction : dict of int -> float
+        Time of the AR layer's first prediction (s): its warm-up ends at t_start whatever
+        the ratio, so this is t_start rounded up to the layer's next evaluation.
+    orders : dict of int -> ndarray of int, shape (n_draws, 6)
+        The AR orders BIC chose at each ratio (on the block means at that period).
+    labels : tuple of str
+        The members' names.
+    """
+
+    ratios: tuple
+    n_draws: int
+    t_start: float
+    two_stage: dict
+    slow_bias: dict
+    anti_windup: Scores
+    horizons: dict
+    first_prediction: dict
+    orders: dict
+    labels: tuple = field(default_factory=lambda: tuple(s.label for s in FAMILY))
+
+
+def _first_prediction(run):
+    predicted = ~np.all(np.isnan(run.layer.u_predicted), axis=-1)
+    return float(run.t[run.layer.k[np.argmax(predicted)]])
+
+
+def ratio_study(study=None, ratios=RATIOS, *, n_draws=N_DRAWS, t_start=WARMUP, t_final=T_FINAL):
+    """The layer where the static model (7) fails: shorter periods, equal warm-ups.
+
+    Eq. (7) treats the plant as a gain over one layer period, which needs the loop to settle
+    within that period. For every sampling ratio m in `ratios` the AR layer (its model
+    fitted at that period, BIC order, prediction horizon about :data:`HORIZON_TIME`) and the
+    slow bias (gain m * DT / 40 s, the rule of :data:`.studies.BIAS_GAIN`: the same 40 s time
+    constant at every period) run on every draw of the family as one batch each, scored
+    over the same window t >= t_start as every other loop.
+
+    Parameters
+    ----------
+    study : EnsembleStudy, optional
+        The chapter's study: its anti-windup runs and, at the paper's ratio 10, its
+        two-stage and slow-bias runs are reused (the same runs), and `n_draws` and
+        `t_start` are taken from it. It must have been run with the same `t_final`.
+    ratios : sequence of int
+        Sampling ratios (>= 2: the layer averages at least two samples).
+    n_draws, t_start, t_final
+        As in :func:`ensemble_study` (ignored where `study` gives them).
+
+    Returns
+    -------
+    RatioStudy
+
+    Examples
+    --------
+    >>> r = ratio_study(ratios=(5, 10), n_draws=1, t_final=160.0)
+    >>> r.two_stage[5].mse.shape, r.horizons, sorted(set(r.first_prediction.values()))
+    ((1, 6), {5: 80, 10: 40}, [80.0])
+    """
+    ratios = tuple(v.integer(m, "ratios", minimum=2, what="PID samples per layer period")
+                   for m in ratios)
+    if not ratios or len(set(ratios)) != len(ratios):
+        raise ValueError(f"ratios must hold distinct sampling ratios, got {ratios!r}")
+    if study is not None:
+        if not isinstance(study, EnsembleStudy):
+            raise TypeError(f"study must be an EnsembleStudy (ensemble_study), "
+                            f"got {type(study).__name__}")
+        n_draws, t_start = study.n_draws, study.t_start
+    n_draws = v.integer(n_draws, "n_draws", minimum=1, what="draws per member")
+    D = disturbance_ensemble(n_draws, t_final=t_final)
+    T = disturbance_ensemble(n_draws, record="training", t_final=t_final)
+    shape = D.shape[:2]
+    D, T = D.reshape(-1, D.shape[-1]), T.reshape(-1, T.shape[-1])
+    if study is None:
+        aw = _scores("anti_windup", LABELS["anti_windup"],
+                     _flat(compare_family(D, loops=("anti_windup",), t_start=t_start),
+                           "anti_windup"), shape)
+    else:
+        aw = study.scores["anti_windup"]
+    two, bias, horizons, first, orders = {}, {}, {}, {}, {}
+    for m in ratios:
+        horizons[m] = max(1, round(HORIZON_TIME / (m * DT)))
+        if study is not None and m == 10:
+            two[m], bias[m] = study.scores["two_stage"], study.scores["slow_bias"]
+            run = study.family[0]["two_stage"]
+            orders[m] = study.orders
+        else:
+            # the rule's gain at this period: h_L / 40 s (0.05 at the paper's 2 s)
+            gain = BIAS_GAIN * (m * DT) / (10 * DT)
+            runs = compare_family(D, training=T, every=m, horizon=horizons[m],
+                                  bias_gain=gain, t_start=t_start,
+                                  loops=("two_stage", "slow_bias"))
+            two[m] = _scores("two_stage", LABELS["two_stage"], _flat(runs, "two_stage"), shape)
+            bias[m] = _scores("slow_bias", LABELS["slow_bias"], _flat(runs, "slow_bias"), shape)
+            run = runs[0]["two_stage"]
+            orders[m] = np.array([r["two_stage"].ar.order for r in runs]).reshape(shape)
+        first[m] = _first_prediction(run)
+    return RatioStudy(ratios=ratios, n_draws=n_draws, t_start=float(t_start), two_stage=two,
+                      slow_bias=bias, anti_windup=aw, horizons=horizons,
+                      first_prediction=first, orders=orders)
+
+
+def _count(lower):
+    return f"{int(np.sum(lower))} of {lower.size}"
+
+
+def ratio_table(rs):
+    """The ratio study as a table: one row per ratio and loop, then anti-windup alone.
+
+    Cells are mean ± standard deviation over the draws of the family averages (signed
+    mean error, mean |mean error|, MSE) and counts over all records (draws x members) of
+    the records where the loop has the lower MSE / |mean error| than anti-windup alone.
+
+    Returns
+    -------
+    DataFrame
+        Index "layer period" (e.g. "0.4 s (m = 2), two-stage (AR)"), columns as above.
+    """
+    aw = rs.anti_windup
+    rows = {}
+
+    def row(s):
+        return {"mean error": _pm(s.family("mean_error")),
+                "mean |ē|": _pm_abs(s.family("abs_error")),
+                "MSE": _pm_abs(s.family("mse")),
+                "MSE < anti-windup (records)": _count(s.mse < aw.mse),
+                "|ē| < anti-windup (records)": _count(s.abs_error < aw.abs_error)}
+    for m in rs.ratios:
+        for name, s in (("two-stage (AR)", rs.two_stage[m]), ("slow bias", rs.slow_bias[m])):
+            rows[f"{m * DT:g} s (m = {m}), {name}"] = row(s)
+    rows["no layer: PID + anti-windup"] = {**row(aw), "MSE < anti-windup (records)": "–",
+                                           "|ē| < anti-windup (records)": "–"}
+    out = pd.DataFrame.from_dict(rows, orient="index")
+    out.index.name = "layer period, loop"
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class RobustnessStudy:
+    """The robustness scenarios on every draw of the family (:func:`robustness_study`).
+
+    Attributes
+    ----------
+    n_draws : int
+        Draws per member.
+    scenarios : dict of str -> dict of str -> Scores
+        Scenario label -> {"two_stage": Scores, "anti_windup": Scores}; the first scenario
+        is "nominal" (the study's own runs); the anti-windup loop is the nominal one
+        except where the scenario changes the disturbance (the white component).
+    noisy_orders : ndarray of int, shape (n_draws, 6)
+        The AR orders BIC chose on the noisy records.
+    family : dict of str -> list of dict
+        Draw 0 of every scenario but "nominal": the :func:`.studies.compare` mapping of
+        each member (the scenario's loops).
+    labels : tuple of str
+        The members' names.
+    """
+
+    n_draws: int
+    scenarios: dict
+    noisy_orders: np.ndarray
+    family: dict
+    labels: tuple = field(default_factory=lambda: tuple(s.label for s in FAMILY))
+
+
+def robustness_study(study, **kwargs):
+    """The robustness scenarios of :func:`.studies.robustness_runs` on the study's draws.
+
+    Parameters
+    ----------
+    study : EnsembleStudy
+        The nominal runs (its anti-windup and two-stage scores) and the number of draws.
+    **kwargs
+        `noise_std`, `gain_error`, `source`, `t_final` of :func:`.studies.robustness_runs`
+        (the nominal layer estimates the disturbance, as in the study).
+
+    Returns
+    -------
+    RobustnessStudy
+
+    Examples
+    --------
+    >>> rb = robustness_study(ensemble_study(1, tt_sweep=(), leads=(), bias_sweep=(),
+    ...                                      t_final=160.0), t_final=160.0)
+    >>> list(rb.scenarios)[:2], rb.scenarios["nominal"]["two_stage"].mse.shape
+    (['nominal', 'AR fitted on A = 0.6, T = 40 s only'], (1, 6))
+    """
+    if not isinstance(study, EnsembleStudy):
+        raise TypeError(f"study must be an EnsembleStudy (ensemble_study), "
+                        f"got {type(study).__name__}")
+    runs = robustness_runs(n_draws=study.n_draws, **kwargs)
+    n = len(FAMILY)
+    shape = (study.n_draws, n)
+    nominal = {"two_stage": study.scores["two_stage"], "anti_windup": study.scores["anti_windup"]}
+    scenarios = {"nominal": nominal}
+    noisy_orders = None
+    for label, rs in runs.items():
+        sc = {name: _scores(name, LABELS[name], _flat(rs, name), shape) for name in rs[0]}
+        scenarios[label] = {**nominal, **sc}
+        if "anti_windup" in rs[0]:
+            noisy_orders = np.array([m["two_stage"].ar.order for m in rs]).reshape(shape)
+    return RobustnessStudy(n_draws=study.n_draws, scenarios=scenarios,
+                           noisy_orders=noisy_orders,
+                           family={k: rs[:n] for k, rs in runs.items()})
+
+
+def robustness_table(rb, digits=4):
+    """The robustness scenarios as a table, one row per scenario.
+
+    Cells: mean ± standard deviation over the draws of the family averages (the two-stage
+    loop's signed mean error, mean |mean error| and MSE, and the anti-windup loop's MSE),
+    then on how many records (draws x members) the two-stage loop has the smaller |mean
+    error| than anti-windup, and per seed ensemble (one draw of the six members) the median
+    (range) of that count of 6.
+
+    Returns
+    -------
+    DataFrame
+        Index "scenario"; ``attrs["counts"]`` holds, per scenario, the records with the
+        lower |mean error| (int) and ``attrs["n_records"]`` their number.
+    """
+    rows, counts = {}, {}
+    for label, sc in rb.scenarios.items():
+        two, aw = sc["two_stage"], sc["anti_windup"]
+        lower = two.abs_error < aw.abs_error
+        k = lower.sum(axis=1)
+        counts[label] = int(lower.sum())
+        rows[label] = {"mean error, two-stage": _pm(two.family("mean_error"), digits),
+                       "mean |ē|, two-stage": _pm_abs(two.family("abs_error"), digits),
+                       "MSE, two-stage": _pm_abs(two.family("mse"), digits),
+                       "MSE, anti-windup": _pm_abs(aw.family("mse"), digits),
+                       "|ē| < anti-windup (records)": _count(lower),
+                       "per ensemble (of 6)": f"{int(np.median(k)):d} "
+                                              f"({int(k.min())}-{int(k.max())})"}
+    out = pd.DataFrame.from_dict(rows, orient="index")
+    out.index.name = "scenario"
+    out.attrs["counts"] = counts
+    out.attrs["n_records"] = rb.n_draws * len(rb.labels)
+    return out

@@ -165,7 +165,7 @@ class PredictiveLayer:
         a = np.broadcast_to(self.coefficients, (batch, self.coefficients.shape[-1]))
         u_pred = np.full((batch, self.horizon + 1), np.nan)
         if len(self._slow) >= self.warmup:
-            history = np.array(self._slow).T
+            history = np.array(self._slow[-a.shape[-1]:]).T     # the AR reads the last p only
             mean = np.broadcast_to(self.mean, (batch,))[:, None]
             ahead = predict_ar(a, history - mean, self.horizon) + mean
             d_pred = np.concatenate([history[:, -1:], ahead], axis=1)

@@ -327,12 +327,18 @@ def predict_ar(coefficients, history, steps):
     if h2.shape[-1] < p:
         raise ValueError(f"history must hold at least p = {p} samples, got {h2.shape[-1]}")
     steps = v.integer(steps, "steps", minimum=1, what="prediction steps")
-    out = np.empty((h2.shape[0], steps))
-    window = h2[:, -p:][:, ::-1].copy()              # newest first: d(k-1), ..., d(k-p)
+    rows = h2.shape[0]
+    # one buffer, oldest first: the last p samples, then the predictions; each step reads
+    # its window newest first, d(k-1), ..., d(k-p), into a contiguous array and reduces it
+    # with the same ufunc as np.sum (the same sums to the bit, without a copy per step)
+    buf = np.empty((rows, p + steps))
+    buf[:, :p] = h2[:, -p:]
+    prod = np.empty((rows, p))
     for j in range(steps):
-        nxt = np.sum(a2 * window, axis=-1)
-        out[:, j] = nxt
-        window = np.concatenate([nxt[:, None], window[:, :-1]], axis=1)
+        newest_first = buf[:, p - 1::-1] if j == 0 else buf[:, j + p - 1:j - 1:-1]
+        np.multiply(a2, newest_first, out=prod)
+        np.add.reduce(prod, axis=-1, out=buf[:, p + j])
+    out = buf[:, p:]
     return out[0] if single else out
 
 

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 from .. import _validate as v
 from ..pid import DiscretePID
@@ -51,9 +52,11 @@ from .model import (
     FAMILY,
     PLANT,
     SETPOINT,
+    T_FINAL,
     U_LIMITS,
     WARMUP,
     WindupPlant,
+    disturbance_ensemble,
     disturbance_family,
     validate_disturbance,
     validate_limits,
@@ -61,7 +64,6 @@ from .model import (
 
 __all__ = ["LoopRun", "LOOPS", "LABELS", "BIAS_GAIN", "compare", "compare_family",
            "fit_layer_models", "results_table", "paper_claims", "robustness_runs",
-           "robustness_table",
            "anti_windup_table", "reachable_shift"]
 
 #: The four loops compared, in table order.
@@ -191,6 +193,16 @@ def _run(D, *, plant, params, anti_windup, dt, u_limits, setpoint, layer=None, e
 
     `offset` (shape (B,)) shifts the setpoint the PID sees by a constant, from rest.
     """
+    # one BLAS thread: the batch's products are small, and on a shared 2-core machine
+    # OpenBLAS worker threads only spin on them (a 5 s run measured at 23 s)
+    with threadpool_limits(1):
+        return _run_batch(D, plant=plant, params=params, anti_windup=anti_windup, dt=dt,
+                          u_limits=u_limits, setpoint=setpoint, layer=layer, every=every,
+                          Tt=Tt, offset=offset)
+
+
+def _run_batch(D, *, plant, params, anti_windup, dt, u_limits, setpoint, layer, every, Tt,
+               offset):
     B, n = D.shape
     if offset is None:
         u_rest = setpoint / plant.gain
@@ -229,6 +241,15 @@ def fit_layer_models(training, *, plant=PLANT, model_gain=None, every=10, max_or
     -------
     list of ARModel
     """
+    with threadpool_limits(1):                  # thousands of small least-squares fits
+        return _fit_layer_models(training, plant=plant, model_gain=model_gain, every=every,
+                                 max_order=max_order, criterion=criterion, order=order,
+                                 estimate=estimate, dt=dt, u_limits=u_limits,
+                                 setpoint=setpoint)
+
+
+def _fit_layer_models(training, *, plant, model_gain, every, max_order, criterion, order,
+                      estimate, dt, u_limits, setpoint):
     D = _stack(np.atleast_2d(training), "training")
     model = plant if model_gain is None else plant.with_gain(model_gain)
     if estimate == "measured":
@@ -497,75 +518,76 @@ def paper_claims(runs):
     ]).set_index("claim")
 
 
-def _summary(label, runs, reference=None):
-    if reference is not None:                         # the anti-windup runs the scenario reuses
-        runs = [{**ref, **m} for ref, m in zip(reference, runs, strict=True)]
-    aw = np.array([m["anti_windup"].mean_error for m in runs])
-    ts = np.array([m["two_stage"].mean_error for m in runs])
-    return {"scenario": label,
-            "mean error, anti-windup": float(np.mean(aw)),
-            "mean error, two-stage": float(np.mean(ts)),
-            "|mean error|, two-stage": float(np.mean(np.abs(ts))),
-            "MSE, anti-windup": float(np.mean([m["anti_windup"].mse for m in runs])),
-            "MSE, two-stage": float(np.mean([m["two_stage"].mse for m in runs])),
-            "|mean error| lower": f"{int(np.sum(np.abs(ts) < np.abs(aw)))} of {len(runs)}"}
+def robustness_runs(*, n_draws=1, noise_std=0.05, gain_error=0.2, source=0,
+                    estimate="observer", t_final=T_FINAL):
+    """The runs behind the robustness scenarios, one batch of all records per scenario.
 
+    The records are the `n_draws` draws of each member (:func:`.model.disturbance_ensemble`,
+    draw-major: record 6 j + i is draw j of member i; draw 0 is the family). Scenarios
+    (the plant and the PID stay the nominal ones throughout):
 
-def robustness_runs(nominal=None, *, noise_std=0.05, gain_error=0.2, source=0,
-                    estimate="observer"):
-    """The runs behind :func:`robustness_table`, one family batch per scenario (draw 0).
+    * the AR model fitted on member `source` only (per draw, on that draw's training
+      record) and used on all six members of the draw;
+    * a seeded white component of std `noise_std` on every record (training and run);
+      here the anti-windup loop is rerun too (its disturbance changed);
+    * the disturbance measured instead of estimated (the other `estimate`), nominal K_p;
+    * the layer's static gain K_p (eqs. 7-8, the observer) off by -`gain_error` and
+      +`gain_error`, with the disturbance estimated and measured.
 
-    Scenarios: nominal; AR fitted on member `source` only and used on all; a seeded white
-    component of std `noise_std` on every record (training and run); the layer's static
-    gain K_p off by -`gain_error` and +`gain_error` (the plant is unchanged), with the
-    disturbance estimated and measured. `nominal` (compare_family on the family with its
-    training records and the same `estimate`) is reused when given.
+    The nominal loops are those of :func:`compare_family` on the same records (the
+    chapter takes them from :func:`.ensemble.ensemble_study`).
+
+    Parameters
+    ----------
+    n_draws : int
+        Draws per member (1: the family only).
+    noise_std, gain_error : float
+        Std of the white component (u units) and relative error of the model gain.
+    source : int
+        Index of the member the shared AR model is fitted on.
+    estimate : {"observer", "measured"}
+        How the nominal layer knows the disturbance.
+    t_final : float
+        Length of every record (s).
 
     Returns
     -------
     dict
-        Scenario label -> list of :func:`compare` mappings (the scenario's loops only;
-        the others are those of "nominal").
+        Scenario label -> list (one per record) of :func:`compare` mappings holding
+        "two_stage" (and "anti_windup" for the white component).
     """
-    family, training = disturbance_family(), disturbance_family(record="training")
-    if nominal is None:
-        nominal = compare_family(family, training=training, estimate=estimate)
-    runs = {"nominal": nominal}
-    one = fit_layer_models([training[source]], estimate=estimate)[0]
+    n_draws = v.integer(n_draws, "n_draws", minimum=1, what="draws per member")
+    source = v.integer(source, "source", minimum=0, what="index of a family member")
+    if source >= len(FAMILY):
+        raise ValueError(f"source must index a family member (0 .. {len(FAMILY) - 1}), "
+                         f"got {source}")
+    gain_error = v.positive(gain_error, "gain_error", what="relative error of K_p, < 1")
+    if gain_error >= 1:
+        raise ValueError(f"gain_error must be < 1 (a positive model gain), got {gain_error}")
+    v.choice(estimate, "estimate", ESTIMATES)
+    n = len(FAMILY)
+
+    def records(**kw):
+        e = disturbance_ensemble(n_draws, t_final=t_final, **kw)
+        return e.reshape(-1, e.shape[-1])
+    family, training = records(), records(record="training")
+    runs = {}
+    ones = fit_layer_models(training[source::n], estimate=estimate)      # one per draw
     runs[f"AR fitted on {FAMILY[source].label} only"] = compare_family(
-        family, ar=one, loops=("two_stage",), estimate=estimate)
-    noisy = disturbance_family(noise_std=noise_std)
-    noisy_tr = disturbance_family(record="training", noise_std=noise_std)
+        family, ar=[m for m in ones for _ in range(n)], loops=("two_stage",), estimate=estimate)
+    noisy, noisy_tr = records(noise_std=noise_std), records(record="training",
+                                                             noise_std=noise_std)
     runs[f"white component, std {noise_std:g}"] = compare_family(
         noisy, training=noisy_tr, loops=("anti_windup", "two_stage"), estimate=estimate)
-    for how in (estimate, "measured" if estimate == "observer" else "observer"):
+    other = "measured" if estimate == "observer" else "observer"
+    runs[f"model K_p exact, {other} d"] = compare_family(
+        family, training=training, loops=("two_stage",), estimate=other)
+    for how in (estimate, other):
         for sign in (-1, 1):
             g = PLANT.gain * (1 + sign * gain_error)
             runs[f"model K_p {sign * 100 * gain_error:+.0f} %, {how} d"] = compare_family(
                 family, training=training, model_gain=g, loops=("two_stage",), estimate=how)
     return runs
-
-
-def robustness_table(nominal=None, *, scenarios=None, **kwargs):
-    """The family table's averages under the robustness tests (one draw, six records).
-
-    `scenarios` is the output of :func:`robustness_runs` (computed from `nominal` and
-    `kwargs` if not given). Averages over the family; the last column counts the members
-    where the two-stage controller has the smaller |mean error|. ``attrs["noisy_orders"]``
-    holds the AR orders BIC chose on the noisy records, ``attrs["members"]`` the
-    two-stage mean error of every member per scenario (DataFrame).
-    """
-    scenarios = robustness_runs(nominal, **kwargs) if scenarios is None else scenarios
-    nominal = scenarios["nominal"]
-    rows = [_summary(label, runs, None if "anti_windup" in runs[0] else nominal)
-            for label, runs in scenarios.items()]
-    out = pd.DataFrame(rows).set_index("scenario")
-    noisy = next(label for label in scenarios if label.startswith("white component"))
-    out.attrs["noisy_orders"] = [m["two_stage"].ar.order for m in scenarios[noisy]]
-    out.attrs["members"] = pd.DataFrame(
-        {k: [m["two_stage"].mean_error for m in v] for k, v in scenarios.items()},
-        index=[s.label for s in FAMILY])
-    return out
 
 
 def anti_windup_table(clamping=None):
