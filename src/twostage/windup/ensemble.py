@@ -497,6 +497,8 @@ class RatioStudy:
         The AR layer and the slow bias (gain by the rule, a 40 s time constant) per ratio.
     anti_windup : Scores
         The PID with anti-windup alone (no layer), the reference.
+    bias_gains : dict of int -> float
+        The slow bias's gain g at each ratio, m * DT / 40 s.
     horizons : dict of int -> int
         The AR layer's prediction horizon in layer samples (about :data:`HORIZON_TIME`).
     first_prediction : dict of int -> float
@@ -514,6 +516,7 @@ class RatioStudy:
     two_stage: dict
     slow_bias: dict
     anti_windup: Scores
+    bias_gains: dict
     horizons: dict
     first_prediction: dict
     orders: dict
@@ -576,18 +579,18 @@ def ratio_study(study=None, ratios=RATIOS, *, n_draws=N_DRAWS, t_start=WARMUP, t
                            "anti_windup"), shape)
     else:
         aw = study.scores["anti_windup"]
-    two, bias, horizons, first, orders = {}, {}, {}, {}, {}
+    two, bias, gains, horizons, first, orders = {}, {}, {}, {}, {}, {}
     for m in ratios:
         horizons[m] = max(1, round(HORIZON_TIME / (m * DT)))
+        # the rule's gain at this period: h_L / 40 s (BIAS_GAIN = 0.05 at the paper's 2 s)
+        gains[m] = BIAS_GAIN * (m * DT) / (10 * DT)
         if study is not None and m == 10:
             two[m], bias[m] = study.scores["two_stage"], study.scores["slow_bias"]
             run = study.family[0]["two_stage"]
             orders[m] = study.orders
         else:
-            # the rule's gain at this period: h_L / 40 s (0.05 at the paper's 2 s)
-            gain = BIAS_GAIN * (m * DT) / (10 * DT)
             runs = compare_family(D, training=T, every=m, horizon=horizons[m],
-                                  bias_gain=gain, t_start=t_start,
+                                  bias_gain=gains[m], t_start=t_start,
                                   loops=("two_stage", "slow_bias"))
             two[m] = _scores("two_stage", LABELS["two_stage"], _flat(runs, "two_stage"), shape)
             bias[m] = _scores("slow_bias", LABELS["slow_bias"], _flat(runs, "slow_bias"), shape)
@@ -595,12 +598,13 @@ def ratio_study(study=None, ratios=RATIOS, *, n_draws=N_DRAWS, t_start=WARMUP, t
             orders[m] = np.array([r["two_stage"].ar.order for r in runs]).reshape(shape)
         first[m] = _first_prediction(run)
     return RatioStudy(ratios=ratios, n_draws=n_draws, t_start=float(t_start), two_stage=two,
-                      slow_bias=bias, anti_windup=aw, horizons=horizons,
+                      slow_bias=bias, anti_windup=aw, bias_gains=gains, horizons=horizons,
                       first_prediction=first, orders=orders)
 
 
-def _count(lower):
-    return f"{int(np.sum(lower))} of {lower.size}"
+def _cell(text):
+    """A table cell that does not wrap inside "mean ± sd" (non-breaking spaces)."""
+    return text.replace(" ", "\u00a0")
 
 
 def ratio_table(rs):
@@ -613,25 +617,28 @@ def ratio_table(rs):
     Returns
     -------
     DataFrame
-        Index "layer period" (e.g. "0.4 s (m = 2), two-stage (AR)"), columns as above.
+        Columns "layer period", "loop", the three metrics and the two counts (their
+        headers say of how many records); a plain row index (hide it when shown).
     """
     aw = rs.anti_windup
-    rows = {}
+    n = aw.mse.size
+    mse_col, abs_col = (f"lower MSE than anti-windup (of {n})",
+                        f"lower |ē| than anti-windup (of {n})")
 
-    def row(s):
-        return {"mean error": _pm(s.family("mean_error")),
-                "mean |ē|": _pm_abs(s.family("abs_error")),
-                "MSE": _pm_abs(s.family("mse")),
-                "MSE < anti-windup (records)": _count(s.mse < aw.mse),
-                "|ē| < anti-windup (records)": _count(s.abs_error < aw.abs_error)}
+    def row(period, loop, s, counts=True):
+        return {"layer period": period, "loop": loop,
+                "mean error": _cell(_pm(s.family("mean_error"))),
+                "mean |ē|": _cell(_pm_abs(s.family("abs_error"))),
+                "MSE": _cell(_pm_abs(s.family("mse"))),
+                mse_col: int(np.sum(s.mse < aw.mse)) if counts else "–",
+                abs_col: int(np.sum(s.abs_error < aw.abs_error)) if counts else "–"}
+    rows = []
     for m in rs.ratios:
-        for name, s in (("two-stage (AR)", rs.two_stage[m]), ("slow bias", rs.slow_bias[m])):
-            rows[f"{m * DT:g} s (m = {m}), {name}"] = row(s)
-    rows["no layer: PID + anti-windup"] = {**row(aw), "MSE < anti-windup (records)": "–",
-                                           "|ē| < anti-windup (records)": "–"}
-    out = pd.DataFrame.from_dict(rows, orient="index")
-    out.index.name = "layer period, loop"
-    return out
+        period = _cell(f"{m * DT:g} s (m = {m})")
+        rows.append(row(period, "two-stage (AR)", rs.two_stage[m]))
+        rows.append(row(period, "slow bias", rs.slow_bias[m]))
+    rows.append(row("no layer", "PID + anti-windup", aw, counts=False))
+    return pd.DataFrame(rows)
 
 
 @dataclass(frozen=True, eq=False)
@@ -704,35 +711,38 @@ def robustness_study(study, **kwargs):
 
 
 def robustness_table(rb, digits=4):
-    """The robustness scenarios as a table, one row per scenario.
+    """The robustness scenarios as a table, one row per scenario (the two-stage loop).
 
-    Cells: mean ± standard deviation over the draws of the family averages (the two-stage
-    loop's signed mean error, mean |mean error| and MSE, and the anti-windup loop's MSE),
-    then on how many records (draws x members) the two-stage loop has the smaller |mean
-    error| than anti-windup, and per seed ensemble (one draw of the six members) the median
-    (range) of that count of 6.
+    Cells: mean ± standard deviation over the draws of the family averages of the
+    two-stage loop's signed mean error, mean |mean error| and MSE; then on how many records
+    (draws x members) it has the smaller |mean error| than anti-windup, and per seed
+    ensemble (one draw of the six members) the median (range) of that count of 6.
 
     Returns
     -------
     DataFrame
-        Index "scenario"; ``attrs["counts"]`` holds, per scenario, the records with the
-        lower |mean error| (int) and ``attrs["n_records"]`` their number.
+        Column "scenario" first, a plain row index (hide it when shown).
+        ``attrs["counts"]`` holds, per scenario, the records with the lower |mean error|
+        (int), ``attrs["n_records"]`` their number and ``attrs["aw_mse"]`` the anti-windup
+        loop's family-mean MSE per scenario (float).
     """
-    rows, counts = {}, {}
+    n = rb.n_draws * len(rb.labels)
+    rows, counts, aw_mse = [], {}, {}
     for label, sc in rb.scenarios.items():
         two, aw = sc["two_stage"], sc["anti_windup"]
         lower = two.abs_error < aw.abs_error
         k = lower.sum(axis=1)
         counts[label] = int(lower.sum())
-        rows[label] = {"mean error, two-stage": _pm(two.family("mean_error"), digits),
-                       "mean |ē|, two-stage": _pm_abs(two.family("abs_error"), digits),
-                       "MSE, two-stage": _pm_abs(two.family("mse"), digits),
-                       "MSE, anti-windup": _pm_abs(aw.family("mse"), digits),
-                       "|ē| < anti-windup (records)": _count(lower),
-                       "per ensemble (of 6)": f"{int(np.median(k)):d} "
-                                              f"({int(k.min())}-{int(k.max())})"}
-    out = pd.DataFrame.from_dict(rows, orient="index")
-    out.index.name = "scenario"
+        aw_mse[label] = float(np.mean(aw.family("mse")))
+        rows.append({"scenario": label,
+                     "mean error": _cell(_pm(two.family("mean_error"), digits)),
+                     "mean |ē|": _cell(_pm_abs(two.family("abs_error"), digits)),
+                     "MSE": _cell(_pm_abs(two.family("mse"), digits)),
+                     f"lower |ē| than anti-windup (of {n})": counts[label],
+                     "per ensemble (of 6)": f"{int(np.median(k)):d} "
+                                            f"({int(k.min())}–{int(k.max())})"})
+    out = pd.DataFrame(rows)
     out.attrs["counts"] = counts
-    out.attrs["n_records"] = rb.n_draws * len(rb.labels)
+    out.attrs["n_records"] = n
+    out.attrs["aw_mse"] = aw_mse
     return out
