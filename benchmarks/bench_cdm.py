@@ -1,9 +1,12 @@
-"""Redraw time of the CDM chapter's widgets (target: < 200 ms per redraw).
+"""Redraw time of the CDM chapter's widgets (target: < 200 ms per redraw; γ₁: 100 ms).
 
 Each measurement changes one control, which runs the widget's callback exactly as in
 the notebook: the CDM design, the responses, the in-place figure update and the PNG
 rendering that the widget's Output displays (the widget renders the PNG itself, once,
-at the figure's size). The figure is the best of `repeat` redraws in wall time
+at the figure's size). A γ₁ move keeps the axes (they hold the slider's whole range)
+and repaints only the curves, titles and legend over the cached rest of the figure
+(``twostage.widgets.output.BlitRenderer``); a τ move computes the new axes over seven
+γ₁ designs and repaints everything. The figure is the best of `repeat` redraws in wall time
 (time.perf_counter; on a shared machine this includes waiting for a core, so take the
 best of several runs).
 

@@ -1,10 +1,15 @@
 """The one way widgets show a figure: twostage.widgets.output."""
 
+import io
+
 import ipywidgets as W
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
+from PIL import Image
 
-from twostage.widgets.output import FigureOutput, figure_png, show_figure
+from twostage.plotting import png_text_size, record_text_size, set_dynamic
+from twostage.widgets.output import BlitRenderer, FigureOutput, figure_png, show_figure
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -48,3 +53,75 @@ def test_figure_output_follows_a_slider():
     assert view.png[:8] == PNG
     view.show(None)
     assert view.figure is None and view.png is None
+
+
+# --- the blitted redraw (issue 20, item 5: the CDM γ₁ explorer under 100 ms) -----------
+
+def _pixels(png):
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGBA")).astype(int)
+
+
+def _dynamic_figure():
+    fig, ax = plt.subplots(figsize=(3.0, 2.0), dpi=72)
+    (line,) = ax.plot([0.1, 0.9], [0.2, 0.5])
+    ax.set_xlim(0.0, 1.0)
+    ax.set_ylim(0.0, 1.0)
+    ax.set_title("x = 0.5")
+    set_dynamic(fig, [line, ax.title])
+    return fig, ax, line
+
+
+def test_blitted_frame_is_the_full_redraw():
+    # the renderer paints the background once and then only the dynamic artists; a
+    # frame must be the image a full redraw gives (the line stays inside the axes, so
+    # not even the spine-crossing difference of the class docstring applies)
+    fig, ax, line = _dynamic_figure()
+    r = BlitRenderer()
+    r.png(fig)
+    for y in (0.8, 0.3, 0.6):
+        line.set_ydata([0.2, y])
+        ax.title.set_text(f"x = {y}")
+        blit = r.png(fig)
+        assert (_pixels(blit) == _pixels(figure_png(fig, tight=False))).all()
+    assert r.full_redraws == 1                       # the background was painted once
+
+
+def test_blit_repaints_the_background_when_the_limits_change():
+    fig, ax, line = _dynamic_figure()
+    r = BlitRenderer()
+    first = r.png(fig)
+    ax.set_ylim(0.0, 2.0)                            # new tick labels: a new background
+    again = r.png(fig)
+    assert r.full_redraws == 2 and again != first
+    assert (_pixels(again) == _pixels(figure_png(fig, tight=False))).all()
+
+
+def test_blitted_png_carries_the_legibility_record():
+    # the a11y check reads the smallest font from the PNG (plotting.record_text_size);
+    # the blitted path writes the PNG itself and must keep that record, also after
+    # pyplot.close (which the widgets call) left the figure a bare canvas
+    fig, ax, line = _dynamic_figure()
+    ax.set_xlabel("time t (s)", fontsize=7.5)     # the smallest text of the figure
+    record_text_size(fig)
+    plt.close(fig)
+    r = BlitRenderer()
+    frames = [r.png(fig), r.png(fig)]             # the full draw, then a blitted frame
+    assert r.full_redraws == 1
+    for png in frames:
+        assert png_text_size(png) == (7.5, 72.0)
+    assert png_text_size(figure_png(fig, tight=False)) == (7.5, 72.0)
+
+
+def test_figure_without_dynamic_artists_is_rendered_whole():
+    fig = _figure()
+    r = BlitRenderer()
+    assert r.png(fig) == figure_png(fig, tight=False) and r.full_redraws == 0
+
+
+def test_set_dynamic_rejects_artists_of_another_figure():
+    fig, _, _ = _dynamic_figure()
+    other = _figure()
+    with pytest.raises(ValueError, match="artists must belong to fig"):
+        set_dynamic(fig, other.axes[0].get_lines())
+    with pytest.raises(ValueError, match="artists must belong to fig"):
+        set_dynamic(fig, ["not an artist"])

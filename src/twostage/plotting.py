@@ -20,10 +20,13 @@ import zlib
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.text import Text
 
 __all__ = ["STYLE", "COLORS", "MIN_TEXT_PX", "subplots", "use_style", "finish",
-           "record_text_size", "smallest_text", "png_text_size", "figure_alt", "ensure_legible"]
+           "record_text_size", "smallest_text", "png_text_size", "png_metadata", "figure_alt",
+           "ensure_legible", "set_dynamic", "dynamic_artists", "background_key"]
 
 #: Width of the page's content column at a 1280 px window, less a margin for the
 #: tight bounding box (px); a wider PNG is scaled down to it.
@@ -121,13 +124,69 @@ def smallest_text(fig):
     return best
 
 
+def set_dynamic(fig, artists):
+    """Name the artists of `fig` that change between redraws (the rest is background).
+
+    The drawing code that updates a figure in place calls this; a
+    :class:`twostage.widgets.output.BlitRenderer` then repaints only these artists over a cached
+    background. The background must be a function of what :func:`background_key`
+    reads (axes limits and positions, labels, legend texts): change anything else
+    and call :func:`set_dynamic` again, which drops the cached background.
+    """
+    artists = tuple(artists)
+    for a in artists:
+        if not isinstance(a, Artist) or a.get_figure(root=True) is not fig:
+            raise ValueError(f"artists must belong to fig, got {a!r} from another figure")
+    fig._twostage_dynamic = artists
+    fig._twostage_dynamic_generation = getattr(fig, "_twostage_dynamic_generation", 0) + 1
+
+
+def background_key(fig):
+    """What the background of `fig` depends on; equal keys give the same background.
+
+    The figure's size and dpi, and for every axes its position, limits, scales,
+    axis labels and legend texts. Tick positions and tick labels follow from the
+    limits (the locators and formatters are fixed when the figure is built).
+    """
+    axes = []
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        axes.append((id(ax), tuple(np.round(ax.get_position().bounds, 12)),
+                     ax.get_xlim(), ax.get_ylim(), ax.get_xscale(), ax.get_yscale(),
+                     ax.get_xlabel(), ax.get_ylabel(), ax.get_visible(),
+                     None if legend is None else tuple(t.get_text() for t in legend.get_texts())))
+    return (tuple(fig.get_size_inches()), fig.dpi,
+            getattr(fig, "_twostage_dynamic_generation", 0), tuple(axes))
+
+
+def dynamic_artists(fig):
+    """The artists :func:`set_dynamic` named for `fig` (empty if none)."""
+    return getattr(fig, "_twostage_dynamic", ())
+
+
+def png_metadata(fig):
+    """The PNG text chunks :func:`record_text_size` writes for `fig` as it is now.
+
+    For PNG writers that bypass ``savefig`` (the widgets' blitted redraws).
+
+    Examples
+    --------
+    >>> fig = plt.figure(figsize=(2, 1), dpi=90)
+    >>> _ = fig.text(0.1, 0.5, "hello", fontsize=8)
+    >>> png_metadata(fig)["twostage:min-font-pt"]
+    '8.000'
+    >>> plt.close(fig)
+    """
+    size, text = smallest_text(fig)
+    return {FONT_KEY: f"{size:.3f}", DPI_KEY: f"{fig.dpi:.3f}", TEXT_KEY: text}
+
+
 def _on_draw(event):
     """draw_event callback: fill the metadata of a PNG being saved (see record_text_size)."""
     fig = event.canvas.figure
     meta = getattr(fig, "_twostage_png_metadata", None)
     if meta is not None:
-        size, text = smallest_text(fig)
-        meta.update({FONT_KEY: f"{size:.3f}", DPI_KEY: f"{fig.dpi:.3f}", TEXT_KEY: text})
+        meta.update(png_metadata(fig))
 
 
 def record_text_size(fig):

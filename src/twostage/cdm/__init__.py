@@ -90,10 +90,12 @@ from ._standard import (
 )
 from .figures import (
     ComparisonTables,
+    ExplorationLimits,
     coefficient_diagram,
     comparison_tables,
     exploration_alt,
     exploration_figure,
+    exploration_limits,
     plot_delay_runs,
     plot_exploration,
     plot_response,

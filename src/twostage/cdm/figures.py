@@ -17,15 +17,16 @@ import matplotlib.ticker as mticker
 import numpy as np
 from matplotlib.transforms import ScaledTranslation
 
-from ..plotting import COLORS, STYLE, finish, subplots
+from ..plotting import COLORS, STYLE, finish, set_dynamic, subplots
 from ._analysis import disturbance_response
 from ._design import CDMDesign, design
 from .model import paper_plant
 from .studies import explore
 
 __all__ = ["coefficient_diagram", "plot_response", "plot_variations", "plot_tracking",
-           "exploration_figure", "plot_exploration", "structure_figure", "plot_delay_runs",
-           "plot_saturated_runs", "exploration_alt", "ComparisonTables", "comparison_tables"]
+           "exploration_figure", "plot_exploration", "ExplorationLimits", "exploration_limits",
+           "structure_figure", "plot_delay_runs", "plot_saturated_runs", "exploration_alt",
+           "ComparisonTables", "comparison_tables"]
 
 #: Legend text of the wide (9 in) widget and explorer figures, in pt: 9 pt stays above
 #: 9 px when the figure is scaled into the 670 px column (CONTRIBUTING.md, "Figures").
@@ -226,15 +227,83 @@ def exploration_figure(tau=1.6, gamma=(2.5, 2.0, 2.0), *, plant=None, fig=None,
 
 
 
-def plot_exploration(exploration, fig=None):
+@dataclass(frozen=True)
+class ExplorationLimits:
+    """Fixed axis limits of :func:`plot_exploration` (each a (low, high) pair or None).
+
+    A slider that keeps the axes still shows the curves move, not the axes; and a
+    figure whose axes do not change is repainted only where its curves are (the
+    widget's blitted redraw, :class:`twostage.widgets.output.BlitRenderer`).
+    """
+
+    coefficients: tuple
+    gamma: tuple
+    y: tuple | None
+    u: tuple | None
+
+
+def _span(values, margin=0.05):
+    lo, hi = float(np.min(values)), float(np.max(values))
+    pad = margin * (hi - lo if hi > lo else 1.0)
+    return (lo - pad, hi + pad)
+
+
+def exploration_limits(explorations):
+    """Axis limits that hold every :class:`Exploration` in `explorations`.
+
+    The coefficient and stability-index axes use the head room of
+    :func:`coefficient_diagram`; the response axes span the stable loops with a
+    5 % margin (matplotlib's default), None when no loop is stable.
+
+    Examples
+    --------
+    >>> from twostage.cdm import explore
+    >>> lim = exploration_limits([explore(1.6, (g, 2.0, 2.0)) for g in (1.5, 2.5, 4.0)])
+    >>> [round(x, 3) for x in lim.y]        # overshoot 22 % at γ₁ = 1.5, 5 % of 1.22 margin
+    [-0.061, 1.281]
+    """
+    explorations = list(explorations)
+    if not explorations:
+        raise ValueError("explorations must hold at least one Exploration, got none")
+    cd, gam, ys, us = [], [], [], []
+    for e in explorations:
+        d = e.design
+        i = np.arange(d.P.size).astype(float)
+        k = np.abs(d.k[np.abs(d.k) > 0])
+        cd.append(np.r_[np.abs(d.P), d.a0 * d.tau ** i, k])
+        st = d.stability
+        gam += [min(np.min(st.gamma_star[st.gamma_star > 0]), 0.2) / 2,
+                max(np.max(st.gamma), 5.0) * 4]
+        if e.stable:
+            ys.append(e.step.y)
+            us.append(e.step.u)
+    cd = np.concatenate(cd)
+    return ExplorationLimits(
+        coefficients=(float(np.min(cd)) / 2, float(np.max(cd)) * 40),
+        gamma=(float(min(gam)), float(max(gam))),
+        y=_span(np.concatenate(ys)) if ys else None,
+        u=_span(np.concatenate(us)) if us else None)
+
+
+def plot_exploration(exploration, fig=None, *, limits=None):
     """Draw an :class:`Exploration`: coefficient diagram | step response over control.
 
     When `fig` was drawn by this function for a polynomial of the same degree,
     the lines are updated in place (the widget's fast path); otherwise the
-    figure is cleared and drawn anew.
+    figure is cleared and drawn anew. `limits` (:class:`ExplorationLimits`,
+    e.g. from :func:`exploration_limits` over a slider's range) fixes the axes;
+    by default they follow the design.
+
+    The lines, the two titles and nothing else change in an in-place update
+    with fixed `limits`: the figure names them as its dynamic artists
+    (:func:`twostage.plotting.set_dynamic`, read by
+    :class:`twostage.widgets.output.BlitRenderer`).
     """
+    if limits is not None and not isinstance(limits, ExplorationLimits):
+        raise TypeError(f"limits must be an ExplorationLimits or None, got "
+                        f"{type(limits).__name__}")
     e = exploration
-    if fig is not None and _refresh(fig, e):
+    if fig is not None and _refresh(fig, e, limits):
         return fig
     with plt.rc_context(STYLE):
         if fig is None:
@@ -256,7 +325,29 @@ def plot_exploration(exploration, fig=None):
         _fix_text_positions([ax_cd, ax_g, ay, au])
     fig._cdm_handles = {"n": e.design.P.size, "cd": ax_cd, "gamma": ax_g, "y": ay, "u": au}
     _titles(fig, e)
+    _apply_limits(fig, limits)
+    _name_dynamic(fig)
     return fig
+
+
+def _apply_limits(fig, limits):
+    if limits is None:
+        return
+    h = fig._cdm_handles
+    h["cd"].set_ylim(*limits.coefficients)
+    h["gamma"].set_ylim(*limits.gamma)
+    for ax, lim in ((h["y"], limits.y), (h["u"], limits.u)):
+        if lim is not None:
+            ax.set_ylim(*lim)
+
+
+def _name_dynamic(fig):
+    """Name the artists an in-place update changes (see plot_exploration)."""
+    h = fig._cdm_handles
+    # the legend too: drawn last (its z-order), it stays above the curves as in a full draw
+    set_dynamic(fig, [*h["cd"].get_lines(), *h["gamma"].get_lines(), h["y"].get_lines()[-1],
+                      h["u"].get_lines()[-1], h["cd"].title, h["y"].title,
+                      h["cd"].get_legend()])
 
 
 
@@ -301,37 +392,58 @@ def _tau_label(tau):
 
 
 
-def _refresh(fig, e):
+def _refresh(fig, e, limits=None):
     """Update the lines of a figure drawn by plot_exploration; False if it cannot."""
     h = getattr(fig, "_cdm_handles", None)
     d = e.design
     if h is None or h["n"] != d.P.size or fig.axes[:1] != [h["cd"]]:
         return False
     cd, ag = h["cd"].get_lines(), h["gamma"].get_lines()
-    if np.any(d.k < 0) or len(cd) != 3 or len(ag) != 2:
+    if len(ag) != 2 or len(cd) not in (3, 4) or (np.any(d.k < 0) and len(cd) == 3):
         return False                                   # negative k_i: redraw with markers
     i = np.arange(d.P.size)
     cd[0].set_ydata(np.abs(d.P[::-1]))
     cd[1].set_ydata(d.a0 * d.tau ** i.astype(float))
     k = d.k
-    cd[2].set_data(np.arange(k.size)[k > 0], k[k > 0])
+    ik = np.arange(k.size)
+    nz = np.abs(k) > 0
+    cd[2].set_data(ik[nz], np.abs(k[nz]))
+    if len(cd) == 4:                                   # the k_i < 0 markers: in the legend
+        neg = nz & (k < 0)                             # only while there are any
+        cd[3].set_data(ik[neg], np.abs(k[neg]))
+        _coefficient_legend(h, show_negative=bool(np.any(neg)))
     st = d.stability
     ag[0].set_ydata(st.gamma)
     ag[1].set_ydata(st.gamma_star)
     for text in h["cd"].get_legend().get_texts():
         if text.get_text().startswith(("τ line", r"$\tau$ line")):
             text.set_text(_tau_label(d.tau))
-    ys = np.r_[np.abs(d.P), d.a0 * d.tau ** float(i[-1]), k[k > 0]]
-    h["cd"].set_ylim(np.min(ys) / 2, np.max(ys) * 40)
-    lo = min(np.min(st.gamma_star[st.gamma_star > 0]), 0.2)
-    h["gamma"].set_ylim(lo / 2, max(np.max(st.gamma), 5.0) * 4)
     for ax, sig in ((h["y"], e.step.y), (h["u"], e.step.u)):
-        lines = ax.get_lines()
-        lines[-1].set_data(e.step.t, sig)
-        ax.relim()
-        ax.autoscale_view()
+        ax.get_lines()[-1].set_data(e.step.t, sig)
+    if limits is None:
+        ys = np.r_[np.abs(d.P), d.a0 * d.tau ** float(i[-1]), np.abs(k[nz])]
+        h["cd"].set_ylim(np.min(ys) / 2, np.max(ys) * 40)
+        lo = min(np.min(st.gamma_star[st.gamma_star > 0]), 0.2)
+        h["gamma"].set_ylim(lo / 2, max(np.max(st.gamma), 5.0) * 4)
+        for ax in (h["y"], h["u"]):
+            ax.relim()
+            ax.autoscale_view()
+    else:
+        _apply_limits(fig, limits)
     _titles(fig, e)
     return True
+
+
+def _coefficient_legend(h, show_negative):
+    """Legend of the coefficient diagram, with the k_i < 0 entry only when it applies."""
+    legend = h["cd"].get_legend()
+    if len(legend.get_texts()) == (6 if show_negative else 5):
+        return
+    lines = h["cd"].get_lines() + h["gamma"].get_lines()
+    handles = [ln for ln in lines if show_negative or ln is not h["cd"].get_lines()[3]]
+    h["cd"].legend(handles, [ln.get_label() for ln in handles], loc="upper right",
+                   fontsize=_WIDE_LEGEND_PT)
+    _name_dynamic(h["cd"].figure)                      # the new legend is a new artist
 
 
 

@@ -17,6 +17,7 @@ draw every frame twice).
 from __future__ import annotations
 
 import ipywidgets as widgets
+import numpy as np
 
 from .. import cdm
 from .output import FigureOutput
@@ -37,6 +38,8 @@ class CDMExplorer(FigureOutput):
                        for i, g in enumerate(gamma)]
         self.gamma1, self.gamma2, self.gamma3 = self.gammas
         self.result = None
+        self.limits = None
+        self._limits_for = None
         for c in [self.tau, *self.gammas]:
             c.observe(lambda change: self.update(), names="value")
         self.widget = widgets.VBox([widgets.HBox([self.tau, *self.gammas[:1]]),
@@ -49,9 +52,29 @@ class CDMExplorer(FigureOutput):
         return tuple(g.value for g in self.gammas)
 
     def update(self):
-        """Redesign with the slider values and redraw."""
+        """Redesign with the slider values and redraw.
+
+        The axes hold every γ₁ of its slider at the current τ, γ₂, γ₃
+        (:meth:`gamma1_limits`): moving γ₁ moves the curves, not the axes, and
+        repaints only the curves and titles (the blitted fast path).
+        """
         self.result = cdm.explore(self.tau.value, self.gamma)
-        self.show(cdm.plot_exploration(self.result, fig=self.figure))
+        self.show(cdm.plot_exploration(self.result, fig=self.figure,
+                                       limits=self.gamma1_limits()))
+
+    #: γ₁ values over which the fixed axes are computed: log-spaced over the slider
+    GAMMA1_GRID = 7
+
+    def gamma1_limits(self):
+        """:class:`twostage.cdm.ExplorationLimits` over γ₁'s slider range (cached)."""
+        key = (self.tau.value, self.gamma2.value, self.gamma3.value)
+        if key != self._limits_for:
+            s = self.gamma1
+            grid = np.geomspace(s.min, s.max, self.GAMMA1_GRID)
+            self.limits = cdm.exploration_limits(
+                cdm.explore(self.tau.value, (g, *key[1:])) for g in grid)
+            self._limits_for = key
+        return self.limits
 
 
 def degrees_html(degrees, design=None):

@@ -7,6 +7,12 @@ does not show it a second time below the widget; the Figure object stays usable
 (a builder may redraw it in place next time). Outside a running kernel (tests,
 scripts) nothing is displayed and nothing is printed; the PNG is still rendered,
 so a test sees what a reader would.
+
+A figure redrawn often may name the artists that change between redraws
+(:func:`twostage.plotting.set_dynamic`); a :class:`FigureOutput` then paints only those over a
+cached image of the rest (blitting, as matplotlib's animations do), and paints
+the whole figure again whenever the rest could have changed: new axes limits,
+positions, labels or legend texts (:func:`twostage.plotting.background_key`).
 """
 
 from __future__ import annotations
@@ -16,13 +22,16 @@ import html
 import io
 
 import ipywidgets as W
+import matplotlib.image as mimage
 import matplotlib.pyplot as plt
+import numpy as np
 from IPython import get_ipython
 from IPython.display import HTML, display
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-from ..plotting import figure_alt
+from ..plotting import background_key, dynamic_artists, figure_alt, png_metadata, record_text_size
 
-__all__ = ["figure_png", "image_html", "show_figure", "FigureOutput"]
+__all__ = ["figure_png", "image_html", "show_figure", "FigureOutput", "BlitRenderer"]
 
 
 def image_html(png, alt, *, css_class="widget-image"):
@@ -38,6 +47,10 @@ def image_html(png, alt, *, css_class="widget-image"):
             f'src="data:image/png;base64,{data}" alt="{html.escape(alt.strip(), quote=True)}">')
 
 
+#: zlib level 1 instead of 6: a fifth of the PNG time for about 10 % more bytes
+_PIL_KWARGS = {"compress_level": 1}
+
+
 def figure_png(fig, *, tight=True):
     """PNG bytes of `fig` at its own dpi; ``tight`` crops to the drawn content.
 
@@ -45,13 +58,69 @@ def figure_png(fig, *, tight=True):
     the figure twice: once to measure, once to paint).
     """
     buf = io.BytesIO()
-    # zlib level 1 instead of 6: a fifth of the PNG time for about 10 % more bytes
     fig.savefig(buf, format="png", dpi=fig.dpi, bbox_inches="tight" if tight else None,
-                pil_kwargs={"compress_level": 1})
+                pil_kwargs=_PIL_KWARGS)
     return buf.getvalue()
 
 
-def show_figure(output, fig, *, tight=True, alt=None):
+class BlitRenderer:
+    """PNG of a figure that repaints only its dynamic artists over a cached background.
+
+    Painting a figure is mostly its tick labels, axis labels and legend, which a
+    slider move often leaves unchanged. Matplotlib's own blitting (as in its
+    animations: ``copy_from_bbox`` / ``restore_region`` / ``draw_artist`` on the
+    Agg canvas) repaints only what moves; this class adds the bookkeeping for
+    a widget: the background is painted again whenever
+    :func:`twostage.plotting.background_key` changes, and a figure without
+    dynamic artists is rendered by :func:`figure_png`. Dynamic artists are
+    painted above the background in z-order, so where a curve crosses an axis
+    spine the curve is on top (the only difference from a full redraw).
+    """
+
+    def __init__(self):
+        self._fig = None
+        self._key = None
+        self._background = None
+        self._metadata = None
+        self.full_redraws = 0           # how often the whole figure was painted (tests)
+
+    def png(self, fig):
+        """PNG bytes of `fig` (untrimmed, at its own dpi)."""
+        dynamic = dynamic_artists(fig)
+        if not dynamic:
+            self._fig = None
+            return figure_png(fig, tight=False)
+        canvas = fig.canvas
+        if not isinstance(canvas, FigureCanvasAgg):
+            # pyplot.close leaves a closed figure a bare FigureCanvasBase, which
+            # cannot blit; savefig would switch to Agg for each save anyway
+            canvas = FigureCanvasAgg(fig)
+            record_text_size(fig)       # the new canvas writes the legibility record too
+        key = background_key(fig)
+        if fig is not self._fig or key != self._key:
+            for a in dynamic:
+                a.set_animated(True)    # a draw skips animated artists: the background alone
+            try:
+                canvas.draw()
+                self._background = canvas.copy_from_bbox(fig.bbox)
+            finally:
+                for a in dynamic:
+                    a.set_animated(False)
+            self._fig, self._key = fig, key
+            self._metadata = png_metadata(fig)
+            self.full_redraws += 1
+        else:
+            canvas.restore_region(self._background)
+        for a in sorted(dynamic, key=lambda a: a.get_zorder()):
+            if a.get_visible():
+                fig.draw_artist(a)
+        buf = io.BytesIO()
+        mimage.imsave(buf, np.asarray(canvas.buffer_rgba()), format="png", dpi=fig.dpi,
+                      metadata=self._metadata, pil_kwargs=_PIL_KWARGS)
+        return buf.getvalue()
+
+
+def show_figure(output, fig, *, tight=True, alt=None, renderer=None):
     """Replace the content of `output` by `fig` (None clears it); return the PNG bytes.
 
     Parameters
@@ -63,6 +132,8 @@ def show_figure(output, fig, *, tight=True, alt=None):
     alt : str, optional
         Alt text of the image (one sentence); default
         :func:`twostage.plotting.figure_alt` of the figure.
+    renderer : BlitRenderer, optional
+        Renders untrimmed figures (``tight=False``) that name dynamic artists.
 
     Returns
     -------
@@ -74,7 +145,8 @@ def show_figure(output, fig, *, tight=True, alt=None):
         output.outputs = ()
         return None
     alt = figure_alt(fig) if alt is None else alt
-    png = figure_png(fig, tight=tight)
+    png = (renderer.png(fig) if renderer is not None and not tight
+           else figure_png(fig, tight=tight))
     plt.close(fig)                      # shown only inside the Output; the object stays usable
     if _in_kernel():
         output.clear_output(wait=True)
@@ -103,12 +175,14 @@ class FigureOutput:
         self.figure = None
         self.png = None
         self._tight = bool(tight)
+        self._renderer = BlitRenderer()
 
     def show(self, fig):
-        """Show `fig` (None clears the output)."""
+        """Show `fig` (None clears the output); a fixed layout with dynamic artists is blitted."""
         self.figure = fig
         alt = self.alt(fig) if callable(self.alt) else self.alt
-        self.png = show_figure(self.output, fig, tight=self._tight, alt=alt)
+        self.png = show_figure(self.output, fig, tight=self._tight, alt=alt,
+                               renderer=self._renderer)
 
 
 def _in_kernel():
