@@ -55,10 +55,6 @@ parse:
     - deflist
     - substitution
     - html_image
-  myst_substitutions:
-    # the intro's link to the repository: set to a Markdown link once the public address
-    # exists, e.g. "[twostage-book](https://...)"
-    repository_link: "`twostage-book`"
 
 sphinx:
   local_extensions:
@@ -110,6 +106,10 @@ sphinx:
     # (every solution removed from pages, sources and downloads). The environment
     # variable TWOSTAGE_EDITION overrides it: TWOSTAGE_EDITION=handout jupyter-book build .
     twostage_edition: full
+    # The intro's {repository} link (_ext/twostage_source.py). Empty: the HTML book
+    # carries the repository as twostage-book-source.zip. Set the public address here
+    # once the repository has one (then no archive is written).
+    twostage_repository_url: ""
     # a printed page shows what the screen shows: closed solutions stay closed
     togglebutton_open_on_print: false
     latex_use_xindy: false     # the index needs no xindy (not in Debian's TeX set we install)

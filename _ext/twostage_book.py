@@ -18,6 +18,9 @@
 5. Two directives for chapter authors (``twostage_selfcheck.py``), below.
 6. The editions (``twostage_editions.py``): the handout without solutions, the PDF
    (widgets as PNG frames), the ``.ipynb`` downloads, the print stylesheet.
+7. The ``{repository}`` role (``twostage_source.py``): the intro's link to the
+   repository, a zip of its files beside the HTML pages until a public address is
+   set in ``twostage_repository_url``.
 
 Self-check questions (``selfcheck``)
 ------------------------------------
@@ -88,6 +91,7 @@ from sphinx.errors import ExtensionError
 from sphinx.util import logging
 from twostage_editions import setup_editions
 from twostage_selfcheck import setup_selfcheck
+from twostage_source import setup_source
 
 logger = logging.getLogger(__name__)
 
@@ -201,4 +205,5 @@ def setup(app):
     app.connect("build-finished", _build_finished, priority=100)
     setup_selfcheck(app)
     setup_editions(app)           # handout / PDF editions, .ipynb downloads (twostage_editions.py)
+    setup_source(app)             # {repository}: the link to the sources (twostage_source.py)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -4,6 +4,8 @@ Marker ``book``: ``pytest -m "not book"`` skips it for the fast loop.
 """
 
 import re
+import urllib.parse
+import zipfile
 
 import pytest
 import yaml
@@ -96,3 +98,19 @@ def test_every_chapter_shows_its_figures(built):
         assert images, f"{f}: no image in the page"
         for src in images:
             assert (html / "book" / src).resolve().is_file(), (f, src)
+
+
+def test_intro_links_the_repository(built):
+    # issue 25, item 6: the intro links the repository; with no public address in the
+    # project (twostage_repository_url empty) the link is the repository's own files,
+    # a zip written beside the pages (_ext/twostage_source.py)
+    proc, _, html = built
+    assert proc.returncode == 0
+    page = (html / "book" / "intro.html").read_text(encoding="utf-8")
+    hrefs = re.findall(r'href="([^"]*twostage-book-source\.zip)"', page)
+    assert hrefs, "the intro has no link to the repository"
+    target = (html / "book" / urllib.parse.unquote(hrefs[0])).resolve()
+    assert target.is_file(), target
+    names = zipfile.ZipFile(target).namelist()
+    for needed in ("README.md", "requirements.txt", "book/intro.md", "src/twostage/__init__.py"):
+        assert f"twostage-book/{needed}" in names, needed

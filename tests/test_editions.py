@@ -435,3 +435,14 @@ def test_print_stylesheet(site):
             assert got["cut"] == 0, (chapter, got)
             assert got["open"] == 0, (chapter, got)
         browser.close()
+
+
+@pytest.mark.book
+def test_handout_does_not_carry_the_repository(handout):
+    # the repository holds every solution: the handout writes no source archive and its
+    # intro says why the repository is not linked (_ext/twostage_source.py)
+    _, html = handout
+    assert not (html / "twostage-book-source.zip").exists()
+    intro = (html / "book" / "intro.html").read_text(encoding="utf-8")
+    assert "twostage-book-source.zip" not in intro
+    assert "the repository holds the solutions" in intro

@@ -1,0 +1,51 @@
+"""The paper's robot example: reach the route first, then follow it.
+
+Leszczyński and Pułaczewski :cite:`leszczynski2two` motivate multi-stage
+control with a robot that must cross contaminated ground to a goal. A single
+controller that looks for the shortest path ignores the existing route and
+may face an infeasible or very hard problem. A two-stage controller instead
+*brings the robot onto the route* (stage 1) and then *follows the route* to
+the goal (stage 2).
+
+Parts: :mod:`~twostage.robot.model` (unicycle, route, contamination),
+:mod:`~twostage.robot.controllers` (the two stages and the supervisor: the
+method), :mod:`~twostage.robot.studies` (runs, 1a against 1b) and
+:mod:`~twostage.robot.figures` (drawing only; :func:`blending_zone_figure` is the
+static explorer's ``parameter -> Figure`` function). Import everything from here.
+"""
+
+from .controllers import (
+    SUPERVISORS,
+    ApproachController,
+    DirectController,
+    RouteFollower,
+    make_structure,
+    make_supervisor,
+)
+from .figures import (
+    blending_zone_alt,
+    blending_zone_figure,
+    evaluation_table,
+    plot_evaluations,
+    plot_follower_region,
+    plot_paths,
+    plot_weights,
+)
+from .model import ContaminationField, RobotParameters, robot_plant, route_distance
+from .studies import (
+    FollowerRegion,
+    RobotRun,
+    compare_structures,
+    follower_region,
+    run_robot,
+    time_structures,
+)
+
+__all__ = [
+    "RobotParameters", "ContaminationField", "ApproachController", "RouteFollower",
+    "robot_plant", "route_distance", "make_supervisor", "make_structure", "RobotRun",
+    "run_robot", "SUPERVISORS", "compare_structures", "plot_paths", "plot_weights",
+    "plot_evaluations", "blending_zone_figure", "time_structures", "DirectController",
+    "FollowerRegion", "follower_region", "plot_follower_region", "blending_zone_alt",
+    "evaluation_table",
+]

@@ -1,0 +1,463 @@
+"""The chapter's experiments on the DC motor, each returning a frozen result.
+
+:func:`speed_loop` is the paper's Fig. 7 run; :func:`identification_campaign`
+the relay test and the sine tests (Figs. 2 and 6); :func:`spread_study` and
+:func:`design_study` the explorations behind the widgets; :func:`compare_designs`
+the margins and runs of several PIDs on the three loads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .. import _validate as v
+from ..metrics import settling_time
+from ..pid import DiscretePID, PIDParameters
+from ..simulate import LoopResult, simulate_loop
+from ._lti import siso
+from .design import Dispersion, RobustPID, dispersion, pid_from_point, robust_pid
+from .identification import sine_experiment
+from .motor import LOADS, load_level, motor_model, operating_input
+from .relay import PhaseCrossover, RelayExperiment, phase_crossover, relay_experiment
+from .verification import loop_analysis
+
+__all__ = ["SpeedLoopRun", "speed_loop", "Campaign", "identification_campaign", "SpreadStudy",
+           "spread_study", "DesignStudy", "design_study", "DesignComparison", "compare_designs",
+           "relay_accuracy", "spread_limit"]
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedLoopRun:
+    """A speed-step-then-load-step run of the PID speed loop (paper Fig. 7).
+
+    Attributes
+    ----------
+    loop : LoopResult
+        The sampled-loop record (t, r, y, u, d = load torque, ...).
+    load : float
+        Load level z.
+    pid : PIDParameters
+        Controller settings.
+    overshoot : float
+        Peak overshoot of the reference step, in % of the step.
+    load_dip : float
+        Largest speed drop after the load-torque step (V).
+    steady_state_error : float
+        Mean |r - y| over the last 5 s (V); integral action makes it ~0.
+    settling_time : float
+        Time after the reference step until |r - y| stays within 2 % of the step until
+        the load step (s), by :func:`twostage.metrics.settling_time`.
+    saturated : bool
+        Whether the controller request ever hit `u_limits`.
+    """
+
+    loop: LoopResult
+    load: float
+    pid: PIDParameters
+    overshoot: float
+    load_dip: float
+    steady_state_error: float
+    settling_time: float
+    saturated: bool
+
+
+
+def speed_loop(pid, load="medium", *, reference=1.0, step_time=1.0, load_torque=0.5,
+               load_time=65.0, t_final=100.0, dt=0.01, N=10.0, derivative_on="measurement",
+               u_limits=(-10.0, 10.0), noise_std=0.0, seed=None, parameters=None):
+    """Run the digital PID speed loop: reference step, then a load-torque step.
+
+    Parameters
+    ----------
+    pid : PIDParameters
+        Controller settings (ideal form).
+    load : str or float
+        Load level, see :func:`load_level`.
+    reference : float
+        Speed step height (V of tachogenerator signal) at `step_time` (s).
+    load_torque : float
+        Load torque step (N m) at `load_time` (s); the paper's step is at 65 s.
+    t_final, dt : float
+        Run length and sampling period (s).
+    N : float
+        Derivative filter constant of :class:`DiscretePID`.
+    derivative_on : {"measurement", "error"}
+        "measurement" (default) avoids the derivative kick of the reference
+        step, which would saturate the amplifier. The loop transfer function,
+        and so every margin, is that of the series PID G_R(s) of the paper's
+        Fig. 1 either way; only the reference response differs.
+    u_limits : (float, float) or None
+        Control voltage limits (V).
+    noise_std, seed :
+        Measurement noise on y (V) and its seed.
+
+    Returns
+    -------
+    SpeedLoopRun
+    """
+    if not isinstance(pid, PIDParameters):
+        raise TypeError(f"pid must be a PIDParameters, got {type(pid).__name__}")
+    reference = v.real(reference, "reference", what="speed step, V")
+    step_time = v.nonnegative(step_time, "step_time", what="s")
+    load_torque = v.real(load_torque, "load_torque", what="N m")
+    load_time = v.positive(load_time, "load_time", what="s")
+    t_final = v.positive(t_final, "t_final", what="s")
+    if not load_time > step_time + 5.0 or not t_final > load_time + 5.0:
+        raise ValueError(f"need step_time + 5 s < load_time < t_final - 5 s, got step_time="
+                         f"{step_time!r}, load_time={load_time!r}, t_final={t_final!r}")
+    plant = motor_model(load, parameters=parameters)
+    controller = DiscretePID(pid, dt=dt, N=N, derivative_on=derivative_on, u_limits=u_limits)
+    loop = simulate_loop(plant, controller, t_final, dt=dt,
+                         reference=lambda t: reference if t >= step_time else 0.0,
+                         disturbance=lambda t: load_torque if t >= load_time else 0.0,
+                         disturbance_channel="plant", u_limits=u_limits,
+                         noise_std=noise_std, seed=seed)
+    t, e = loop.t, loop.r - loop.y
+    before = (t >= step_time) & (t < load_time)
+    after = t >= load_time
+    overshoot = 100.0 * max(0.0, float(np.max(-e[before]))) / abs(reference) if reference else 0.0
+    dip = float(np.max(e[after]) * np.sign(load_torque)) if load_torque else 0.0
+    tail = t >= t_final - 5.0
+    settling = (float(settling_time(t[before], loop.y[before], reference, initial=0.0)
+                      - step_time) if reference else 0.0)           # 2 % band of the step
+    return SpeedLoopRun(loop=loop, load=load_level(load), pid=pid, overshoot=overshoot,
+                        load_dip=dip, steady_state_error=float(np.mean(np.abs(e[tail]))),
+                        settling_time=settling,
+                        saturated=_saturated(loop.u, u_limits))
+
+
+
+def _saturated(u, limits):
+    if limits is None:
+        return False
+    u = np.asarray(u)
+    return bool(np.any((u <= limits[0]) | (u >= limits[1])))
+
+
+
+@dataclass(frozen=True, eq=False)
+class Campaign:
+    """Relay test and sine tests on the motor at several loads (paper Figs. 2 and 6).
+
+    Attributes
+    ----------
+    relay : RelayExperiment
+        Relay test on the `relay_load` motor (ω_c and K_c estimates).
+    crossover : PhaseCrossover
+        Exact critical point of the same model, for comparison.
+    omega : float
+        Sine frequency ω_n = omega_ratio × (relay estimate of ω_c) (rad/s).
+    loads : tuple of float
+        Load levels z of the sine tests.
+    experiments : tuple of SineExperiment
+        One sine test per load.
+    exact_points : ndarray of complex
+        The models' G_i(jω_n), for comparison with the identified points.
+    """
+
+    relay: RelayExperiment
+    crossover: PhaseCrossover
+    omega: float
+    loads: tuple
+    experiments: tuple
+    exact_points: np.ndarray
+
+    @property
+    def points(self):
+        """Identified points G_i(jω_n) (eq. 27)."""
+        return np.array([ex.point for ex in self.experiments])
+
+
+
+def identification_campaign(*, omega_ratio=0.5, loads=("minimum", "medium", "maximum"),
+                            speed=4.0, relay_amplitude=4.8, relay_hysteresis=0.03,
+                            sine_amplitude=2.0, dt=0.01, noise_std=0.01, seed=0,
+                            relay_load="medium", parameters=None):
+    """Run the paper's experiments on our motor: one relay test, then a sine test per load.
+
+    All tests run around the operating point `speed` (V) with measurement
+    noise `noise_std` (V); seeds are `seed` (relay) and `seed + 1 + i` (sine
+    test i). `omega_ratio` places ω_n in the interval (26), (0.3, 1) ω_c.
+    The default relay amplitude, 4.8 V around the operating input 5.17 V of
+    the medium load at 4 V, keeps the relay inside the ±10 V control range.
+    """
+    omega_ratio = v.in_range(omega_ratio, "omega_ratio", 0.3, 1.0, closed=(False, False),
+                             what="omega_n / omega_c, eq. (26)")
+    seed = v.integer(seed, "seed", minimum=0)
+    G = motor_model(relay_load, parameters=parameters)
+    relay = relay_experiment(G, setpoint=speed, amplitude=relay_amplitude,
+                             hysteresis=relay_hysteresis,
+                             bias=operating_input(speed, load=relay_load, parameters=parameters),
+                             t_final=30.0, dt=dt, noise_std=noise_std, seed=seed)
+    omega = omega_ratio * relay.omega_c
+    experiments, exact = [], []
+    for i, load in enumerate(loads):
+        P = motor_model(load, parameters=parameters)
+        experiments.append(sine_experiment(
+            P, omega, amplitude=sine_amplitude, dt=dt, noise_std=noise_std, seed=seed + 1 + i,
+            bias=operating_input(speed, load=load, parameters=parameters)))
+        exact.append(complex(np.asarray(P[0, 0](1j * omega)).ravel()[0]))
+    return Campaign(relay=relay, crossover=phase_crossover(G), omega=omega,
+                    loads=tuple(load_level(z) for z in loads), experiments=tuple(experiments),
+                    exact_points=np.array(exact))
+
+
+
+@dataclass(frozen=True, eq=False)
+class SpreadStudy:
+    """How far the load may spread before the φ_M design loses robust stability.
+
+    Attributes
+    ----------
+    spread : float
+        Largest load level z_max; loads are (0, z_max/2, z_max).
+    omega : float
+        ω_n (rad/s).
+    phase_margin : float
+        φ_M (deg), used directly as δ_0 (no robust correction).
+    circles : Dispersion
+        M_G, M_L for the PID designed for G_0 with δ_0 = φ_M; ``circles.robust``
+        is condition (43).
+    robust : RobustPID or None
+        The robust design of :func:`twostage.sinewave.robust_pid` (δ_0 raised as
+        (47) requires), or None when none exists.
+    analyses : tuple of LoopAnalysis
+        Full-model Nyquist test of the δ_0 = φ_M PID for each load.
+    plants : tuple of control.StateSpace
+        The three motor models.
+    """
+
+    spread: float
+    omega: float
+    phase_margin: float
+    circles: Dispersion
+    robust: RobustPID | None
+    analyses: tuple
+    plants: tuple
+
+    @property
+    def all_stable(self):
+        """Whether the δ_0 = φ_M PID stabilises every load (full-model test)."""
+        return all(a.stable for a in self.analyses)
+
+
+
+def spread_study(spread=1.0, *, phase_margin=50.0, omega_ratio=0.5, parameters=None):
+    """Design for exact points of loads (0, s/2, s) and test (43) and the full loops.
+
+    Uses the exact G_i(jω_n) (no simulation) so that a widget can call it fast.
+    """
+    spread = v.positive(spread, "spread", what="largest load level z_max")
+    plants = tuple(motor_model(z, parameters=parameters) for z in (0.0, spread / 2, spread))
+    omega = omega_ratio * phase_crossover(plants[1]).omega_c
+    points = [complex(np.asarray(P[0, 0](1j * omega)).ravel()[0]) for P in plants]
+    G0 = complex(np.mean(points))
+    pid = pid_from_point(G0, omega, phase_margin)
+    try:
+        robust = robust_pid(points, omega, phase_margin)
+    except ValueError:
+        robust = None
+    return SpreadStudy(spread=spread, omega=omega, phase_margin=float(phase_margin),
+                       circles=dispersion(points, pid, omega), robust=robust,
+                       analyses=tuple(loop_analysis(P, pid) for P in plants), plants=plants)
+
+
+
+@dataclass(frozen=True, eq=False)
+class DesignStudy:
+    """Robust design for one (ω_n/ω_c, φ_M) pair on the three loads, with step responses.
+
+    Attributes
+    ----------
+    omega_ratio, phase_margin : float
+        The design choices.
+    design : RobustPID
+        Design from the exact points.
+    analyses : tuple of LoopAnalysis
+        Full-model margins per load.
+    runs : tuple of SpeedLoopRun
+        Short reference-step/load-step runs per load.
+    plants : tuple of control.StateSpace
+    """
+
+    omega_ratio: float
+    phase_margin: float
+    design: RobustPID
+    analyses: tuple
+    runs: tuple
+    plants: tuple
+
+
+
+def design_study(omega_ratio=0.5, phase_margin=50.0, *, t_final=20.0, load_time=10.0,
+                 parameters=None):
+    """Robust sine-wave PID for the three loads at ω_n = omega_ratio·ω_c, then run it."""
+    omega_ratio = v.in_range(omega_ratio, "omega_ratio", 0.3, 1.0, closed=(False, False),
+                             what="omega_n / omega_c, eq. (26)")
+    plants = tuple(motor_model(z, parameters=parameters) for z in LOADS)
+    omega = omega_ratio * phase_crossover(plants[1]).omega_c
+    points = [complex(np.asarray(P[0, 0](1j * omega)).ravel()[0]) for P in plants]
+    design = robust_pid(points, omega, phase_margin)
+    runs = tuple(speed_loop(design.pid, z, t_final=t_final, load_time=load_time, dt=0.02,
+                            parameters=parameters) for z in LOADS)
+    return DesignStudy(omega_ratio=omega_ratio, phase_margin=float(phase_margin), design=design,
+                       analyses=tuple(loop_analysis(P, design.pid) for P in plants),
+                       runs=runs, plants=plants)
+
+
+
+@dataclass(frozen=True, eq=False)
+class DesignComparison:
+    """Margins and speed-loop runs of several PIDs on several loads.
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        One row per (design, load): continuous and sampled phase margin (deg)
+        and gain margin, Nyquist encirclements of -1, stability, overshoot
+        (%), load dip (V), settling time (s), steady-state error (V) and
+        whether the control saturated.
+    runs : dict
+        ``{(design, load name): SpeedLoopRun}``.
+    """
+
+    table: pd.DataFrame
+    runs: dict
+
+    def worst_case(self):
+        """Per design, the worst value over the loads of each column."""
+        t = self.table
+        return t.groupby("design", sort=False).agg(
+            {"PM (deg)": "min", "GM": "min", "PM sampled (deg)": "min", "GM sampled": "min",
+             "overshoot (%)": "max", "load dip (V)": "max", "settling (s)": "max",
+             "stable": "all"})
+
+
+
+def compare_designs(designs, *, loads=tuple(LOADS), dt=0.01, parameters=None, **run_kwargs):
+    """Full-model margins (continuous and sampled) and Fig. 7 runs for each design and load.
+
+    Parameters
+    ----------
+    designs : dict
+        ``{label: PIDParameters}``.
+    loads : sequence
+        Load names or levels.
+    dt : float
+        Sampling period of the runs and of the sampled analysis (s).
+    **run_kwargs :
+        Passed to :func:`speed_loop`.
+    """
+
+    rows, runs = [], {}
+    for label, pid in designs.items():
+        if not isinstance(pid, PIDParameters):
+            raise TypeError(f"designs[{label!r}] must be a PIDParameters, "
+                            f"got {type(pid).__name__}")
+        for load in loads:
+            P = motor_model(load, parameters=parameters)
+            cont = loop_analysis(P, pid, N=run_kwargs.get("N", 10.0))
+            samp = loop_analysis(P, pid, N=run_kwargs.get("N", 10.0), dt=dt)
+            run = speed_loop(pid, load, dt=dt, parameters=parameters, **run_kwargs)
+            runs[(label, load)] = run
+            rows.append({"design": label, "load": load, "PM (deg)": cont.phase_margin,
+                         "GM": cont.gain_margin, "PM sampled (deg)": samp.phase_margin,
+                         "GM sampled": samp.gain_margin,
+                         "max |S|": 1.0 / cont.stability_margin,
+                         "encirclements": cont.encirclements,
+                         "stable": cont.stable and samp.stable,
+                         "overshoot (%)": run.overshoot, "load dip (V)": run.load_dip,
+                         "settling (s)": run.settling_time,
+                         "steady error (V)": run.steady_state_error,
+                         "saturated": run.saturated})
+    return DesignComparison(table=pd.DataFrame(rows), runs=runs)
+
+
+def relay_accuracy(plant, tests):
+    """How close relay tests come to the critical point, and which point they really measure.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The model the tests ran on (first input and output used).
+    tests : dict
+        label -> :class:`RelayExperiment`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row for the exact critical point of `plant` ("exact (model)") and one per
+        test: ω_c and K_c, their errors in %, the phase arg G(jω̂) of the model at the
+        test's own frequency, the phase predicted by :attr:`RelayExperiment.phase`
+        (-180° + arcsin(ε/a) + ω̂ h) and K_c |G(jω̂)| (1 when the magnitude is right).
+
+    References
+    ----------
+    .. [1] K. J. Åström and T. Hägglund, "Automatic tuning of simple regulators with
+       specifications on phase and amplitude margins", Automatica 20, 1984
+       :cite:`astrom1984relay`.
+    """
+    exact = phase_crossover(plant)
+    for label, r in tests.items():
+        if not isinstance(r, RelayExperiment):
+            raise TypeError(f"tests[{label!r}] must be a RelayExperiment, got {type(r).__name__}")
+    table = pd.DataFrame(
+        {"ω_c (rad/s)": [exact.omega_c] + [r.omega_c for r in tests.values()],
+         "K_c": [exact.critical_gain] + [r.critical_gain for r in tests.values()]},
+        index=["exact (model)", *tests])
+    table["ω_c error (%)"] = 100 * (table["ω_c (rad/s)"] / exact.omega_c - 1)
+    table["K_c error (%)"] = 100 * (table["K_c"] / exact.critical_gain - 1)
+    G = siso(plant)
+    g_hat = [complex(np.asarray(G(1j * r.omega_c)).ravel()[0]) for r in tests.values()]
+    table["arg G(jω̂) (deg)"] = [-180.0] + [np.degrees(np.angle(g)) for g in g_hat]
+    table["predicted (deg)"] = [-180.0] + [np.degrees(r.phase) for r in tests.values()]
+    table["K_c |G(jω̂)|"] = [1.0] + [r.critical_gain * abs(g)
+                                     for r, g in zip(tests.values(), g_hat, strict=True)]
+    return table
+
+
+def spread_limit(phase_margin=50.0, *, low=1.0, high=12.0, tol=0.01, omega_ratio=0.5,
+                 parameters=None):
+    """Smallest load spread z_max at which condition (43) fails, by bisection.
+
+    Uses :func:`spread_study` (δ_0 = φ_M, loads 0, z_max/2, z_max).
+
+    Parameters
+    ----------
+    phase_margin : float
+        φ_M = δ_0 (deg).
+    low, high : float
+        Bracket: (43) holds at `low` and fails at `high`.
+    tol : float
+        Width of the final bracket.
+
+    Returns
+    -------
+    SpreadStudy
+        The study at the upper end of the final bracket (its ``circles.robust`` is False).
+
+    Raises
+    ------
+    ValueError
+        If (43) does not hold at `low` or does not fail at `high`.
+
+    References
+    ----------
+    .. [1] Bucz et al. (2010), eqs. (43) and (47) :cite:`bucz2010sine`.
+    """
+    tol = v.positive(tol, "tol", what="bracket width")
+
+    def robust(z):
+        return spread_study(z, phase_margin=phase_margin, omega_ratio=omega_ratio,
+                            parameters=parameters).circles.robust
+
+    if not robust(low) or robust(high):
+        raise ValueError(f"condition (43) must hold at low={low!r} and fail at high={high!r}")
+    while high - low > tol:
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if robust(mid) else (low, mid)
+    return spread_study(high, phase_margin=phase_margin, omega_ratio=omega_ratio,
+                        parameters=parameters)

@@ -1,0 +1,50 @@
+"""Control near input limits: anti-windup and a supervisory layer that predicts the disturbance.
+
+The third example of Leszczyński and Pułaczewski :cite:`leszczynski2two` (eqs. 7-8,
+Figs. 7-8): a PID loop under a large quasi-periodic input disturbance saturates; the
+anti-windup condition removes the integrator's overshoot; a slow upper layer predicts the
+disturbance with an AR model and shifts the setpoint ahead of each saturation, which
+lowers the mean error at the price of a larger mean-square error.
+
+Public API
+----------
+fit_ar(signal, order)       least-squares AR coefficients a_1 .. a_p
+disturbance_family()        the chapter's disturbances (1-D arrays at the PID's period)
+compare(d)                  {"pid", "anti_windup", "two_stage", "slow_bias"} -> LoopRun,
+                            every loop scored over the same window t >= t_start
+ensemble_study()            every loop, the oracle offset and the sweeps on 20 draws of
+                            each member (:mod:`.ensemble`)
+synthesis(study)            the two-stage controller against its strongest rival without a
+                            model: gains in mean |e| and MSE with spread, costs, needs
+
+Parts: :mod:`.model` (plant, limits, disturbances, eq. 7), :mod:`.method` (PID tuning,
+AR fit and order choice, disturbance observer, eq. 8), :mod:`.layer` (the predicting
+layer and the slow bias), :mod:`.studies` (the four loops, tables, robustness),
+:mod:`.ensemble` (seed ensembles, oracle, sweeps, synthesis), :mod:`.figures` (Figs. 7-8,
+trade-off, explorer figure).
+"""
+
+from .ensemble import EnsembleStudy, Synthesis, ensemble_study, synthesis  # noqa: F401
+from .method import (  # noqa: F401
+    ARModel,
+    Correction,
+    DisturbanceObserver,
+    estimate_disturbance,
+    fit_ar,
+    predict_ar,
+    select_order,
+    setpoint_correction,
+    simc_pid,
+)
+from .model import (  # noqa: F401
+    FAMILY,
+    PLANT,
+    SETPOINT,
+    U_LIMITS,
+    DisturbanceSpec,
+    WindupPlant,
+    disturbance_family,
+    quasi_periodic,
+    static_control,
+)
+from .studies import LOOPS, LoopRun, compare, compare_family  # noqa: F401
