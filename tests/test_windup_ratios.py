@@ -96,14 +96,14 @@ def test_ratio_study_entry_equals_a_direct_run(ratios):
 def test_ratio_table_counts_are_direct_counts(ratios):
     table = ensemble.ratio_table(ratios)
     assert list(table.columns[:2]) == ["layer period", "loop"]
-    assert table.iloc[-1]["loop"] == "PID + anti-windup"
+    assert table.iloc[-1]["loop"] == "anti-windup alone"
     assert len(table) == 2 * len(ratios.ratios) + 1
     row = table.iloc[0]                                      # m = 3, the AR layer
     assert row["layer period"] == "0.6\u00a0s\u00a0(m\u00a0=\u00a03)"
-    assert row["loop"] == "two-stage (AR)"
+    assert row["loop"] == "AR layer"
     two, aw = ratios.two_stage[3], ratios.anti_windup
-    assert row["lower MSE than anti-windup (of 12)"] == int((two.mse < aw.mse).sum())
-    assert row["lower |ē| than anti-windup (of 12)"] == int((two.abs_error < aw.abs_error).sum())
+    assert row["records below anti-windup (of 12): MSE / |ē|"] == \
+        f"{int((two.mse < aw.mse).sum())}\u00a0/\u00a0{int((two.abs_error < aw.abs_error).sum())}"
     x = two.family("mse")
     assert row["MSE"] == f"{x.mean():.4f}\u00a0±\u00a0{np.std(x, ddof=1):.4f}"
 
@@ -164,7 +164,7 @@ def test_robustness_table_counts(robust):
     for label, sc in robust.scenarios.items():
         lower = sc["two_stage"].abs_error < sc["anti_windup"].abs_error
         assert table.attrs["counts"][label] == int(lower.sum())
-        assert table.loc[label, "lower |ē| than anti-windup (of 12)"] == int(lower.sum())
+        assert table.loc[label, "records with |ē| below anti-windup (of 12)"] == int(lower.sum())
         k = lower.sum(axis=1)                                   # per seed ensemble, of 6
         assert table.loc[label, "per ensemble (of 6)"] == \
             f"{int(np.median(k))} ({k.min()}–{k.max()})"

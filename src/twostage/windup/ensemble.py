@@ -611,33 +611,32 @@ def ratio_table(rs):
     """The ratio study as a table: one row per ratio and loop, then anti-windup alone.
 
     Cells are mean ± standard deviation over the draws of the family averages (signed
-    mean error, mean |mean error|, MSE) and counts over all records (draws x members) of
-    the records where the loop has the lower MSE / |mean error| than anti-windup alone.
+    mean error, mean |mean error|, MSE) and, over all records (draws x members), the
+    number of records where the loop has the lower MSE and the lower |mean error| than
+    anti-windup alone, as "k_MSE / k_|ē|".
 
     Returns
     -------
     DataFrame
-        Columns "layer period", "loop", the three metrics and the two counts (their
-        headers say of how many records); a plain row index (hide it when shown).
+        Columns "layer period", "loop", the three metrics and the counts (the header
+        says of how many records); a plain row index (hide it when shown).
     """
     aw = rs.anti_windup
-    n = aw.mse.size
-    mse_col, abs_col = (f"lower MSE than anti-windup (of {n})",
-                        f"lower |ē| than anti-windup (of {n})")
+    counts = f"records below anti-windup (of {aw.mse.size}): MSE / |ē|"
 
-    def row(period, loop, s, counts=True):
+    def row(period, loop, s, count=True):
         return {"layer period": period, "loop": loop,
                 "mean error": _cell(_pm(s.family("mean_error"))),
                 "mean |ē|": _cell(_pm_abs(s.family("abs_error"))),
                 "MSE": _cell(_pm_abs(s.family("mse"))),
-                mse_col: int(np.sum(s.mse < aw.mse)) if counts else "–",
-                abs_col: int(np.sum(s.abs_error < aw.abs_error)) if counts else "–"}
+                counts: _cell(f"{int(np.sum(s.mse < aw.mse))} / "
+                              f"{int(np.sum(s.abs_error < aw.abs_error))}") if count else "–"}
     rows = []
     for m in rs.ratios:
         period = _cell(f"{m * DT:g} s (m = {m})")
-        rows.append(row(period, "two-stage (AR)", rs.two_stage[m]))
+        rows.append(row(period, "AR layer", rs.two_stage[m]))
         rows.append(row(period, "slow bias", rs.slow_bias[m]))
-    rows.append(row("no layer", "PID + anti-windup", aw, counts=False))
+    rows.append(row("no layer", "anti-windup alone", aw, count=False))
     return pd.DataFrame(rows)
 
 
@@ -738,7 +737,7 @@ def robustness_table(rb, digits=4):
                      "mean error": _cell(_pm(two.family("mean_error"), digits)),
                      "mean |ē|": _cell(_pm_abs(two.family("abs_error"), digits)),
                      "MSE": _cell(_pm_abs(two.family("mse"), digits)),
-                     f"lower |ē| than anti-windup (of {n})": counts[label],
+                     f"records with |ē| below anti-windup (of {n})": counts[label],
                      "per ensemble (of 6)": f"{int(np.median(k)):d} "
                                             f"({int(k.min())}–{int(k.max())})"})
     out = pd.DataFrame(rows)
