@@ -18,7 +18,7 @@ AR layer at a ratio, in the batch              = compare() of that record alone 
 AR fitted on member 0 only, on member 0        = the nominal layer (the same fit on   its
                                                the same training record)              definition
 counts "k of N"                                = direct counts over the records       issue 23
-AR iteration                                   d(k) = sum_i a_i d(k-i), the same      eq. (windup-ar)
+AR iteration                                   d(k) = sum_i a_i d(k-i), the same      (windup-ar)
                                                sums as np.sum per step, to the bit
 =============================================  =====================================  ==========
 """
@@ -166,7 +166,7 @@ def test_robustness_table_counts(robust):
         assert table.attrs["counts"][label] == int(lower.sum())
         assert table.loc[label, "records with |ē| below anti-windup (of 12)"] == int(lower.sum())
         k = lower.sum(axis=1)                                   # per seed ensemble, of 6
-        assert table.loc[label, "per ensemble (of 6)"] == \
+        assert table.loc[label, "of 6 per draw"] == \
             f"{int(np.median(k))} ({k.min()}–{k.max()})"
         assert table.attrs["aw_mse"][label] == pytest.approx(
             sc["anti_windup"].mse.mean(), rel=1e-12)       # the mean of family means

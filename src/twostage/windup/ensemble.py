@@ -738,7 +738,7 @@ def robustness_table(rb, digits=4):
                      "mean |ē|": _cell(_pm_abs(two.family("abs_error"), digits)),
                      "MSE": _cell(_pm_abs(two.family("mse"), digits)),
                      f"records with |ē| below anti-windup (of {n})": counts[label],
-                     "per ensemble (of 6)": f"{int(np.median(k)):d} "
+                     "of 6 per draw": f"{int(np.median(k)):d} "
                                             f"({int(k.min())}–{int(k.max())})"})
     out = pd.DataFrame(rows)
     out.attrs["counts"] = counts
