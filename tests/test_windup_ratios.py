@@ -15,7 +15,7 @@ slow bias gain at ratio m                      g = m h / 40 s (40 s time constan
 ratio 10 of the ratio study                    the ensemble study's own runs          the paper's
                                                                                       ratio
 AR layer at a ratio, in the batch              = compare() of that record alone       batching
-AR fitted on member 0 only, on member 0        = the nominal layer (the same fit on   its
+AR fitted on member 2 only, on member 2        = the nominal layer (the same fit on   its
                                                the same training record)              definition
 counts "k of N"                                = direct counts over the records       issue 23
 AR iteration                                   d(k) = sum_i a_i d(k-i), the same      (windup-ar)
@@ -121,7 +121,9 @@ def test_ratio_study_argument_checks():
 
 @pytest.fixture(scope="module")
 def robust(small_study):
-    return ensemble.robustness_study(small_study, t_final=T_FINAL)
+    # the shared AR model from member 2 (A = 0.9, T = 40 s), whose layer corrects within
+    # the short window (on member 0 it may never switch on, and any model would do)
+    return ensemble.robustness_study(small_study, t_final=T_FINAL, source=2)
 
 
 @pytest.mark.slow
@@ -138,12 +140,16 @@ def test_robustness_scenarios_over_the_ensemble(small_study, robust):
     assert not np.array_equal(noisy.mse, small_study.scores["anti_windup"].mse)
     assert robust.noisy_orders.shape == (2, 6)
     assert all(len(runs) == 6 for runs in robust.family.values())          # draw 0 only
-    # fitted on member 0 only: on member 0 itself it is the nominal layer (the same fit on
-    # the same training record); the batch pads to another common order: round-off only
-    one = robust.scenarios["AR fitted on A = 0.6, T = 40 s only"]["two_stage"]
-    np.testing.assert_allclose(one.mse[:, 0], small_study.scores["two_stage"].mse[:, 0],
-                               rtol=0, atol=1e-9)
-    assert not np.allclose(one.mse[:, 1:], small_study.scores["two_stage"].mse[:, 1:])
+    # fitted on member 2 only: on member 2 itself it is the nominal layer (the same fit on
+    # the same training record of each draw); the batch pads to another common order:
+    # round-off only. (A noise-free sum of sinusoids is AR(6) with coefficients set by the
+    # frequencies alone, so the fits of the draws, whose phases differ, nearly coincide.)
+    one = robust.scenarios["AR fitted on A = 0.9, T = 40 s only"]["two_stage"]
+    nominal = small_study.scores["two_stage"]
+    np.testing.assert_allclose(one.mse[:, 2], nominal.mse[:, 2], rtol=0, atol=1e-9)
+    assert not np.allclose(one.mse[:, [0, 1, 3, 4, 5]], nominal.mse[:, [0, 1, 3, 4, 5]])
+    # not vacuous: the layer acts on member 2 (its MSE differs from anti-windup's)
+    assert np.all(np.abs(nominal.mse[:, 2] - small_study.scores["anti_windup"].mse[:, 2]) > 1e-3)
 
 
 @pytest.mark.slow
