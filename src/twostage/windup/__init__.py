@@ -20,7 +20,8 @@ synthesis(study)            the two-stage controller against its strongest rival
 Parts: :mod:`.model` (plant, limits, disturbances, eq. 7), :mod:`.method` (PID tuning,
 AR fit and order choice, disturbance observer, eq. 8), :mod:`.layer` (the predicting
 layer and the slow bias), :mod:`.studies` (the four loops, tables, robustness),
-:mod:`.ensemble` (seed ensembles, oracle, sweeps, synthesis), :mod:`.figures` (Figs. 7-8,
+:mod:`.ensemble` (seed ensembles, oracle, sweeps, synthesis, the layer
+at shorter periods, the robustness scenarios), :mod:`.figures` (Figs. 7-8,
 trade-off, explorer figure).
 """
 
