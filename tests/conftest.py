@@ -64,6 +64,8 @@ SLOW_DOCTESTS = {
     "twostage.widgets.identification.build_tuning_widget",
     "twostage.windup.studies.compare",
     "twostage.windup.ensemble.ensemble_study",
+    "twostage.windup.ensemble.ratio_study",
+    "twostage.windup.ensemble.robustness_study",
     "twostage.windup.ensemble.synthesis",
 }
 

@@ -243,6 +243,25 @@ def test_ensemble_argument_checks():
     np.testing.assert_array_equal(e[1, 2], want)
 
 
+def test_white_component_shares_no_stream_with_any_phase_seed():
+    # the draws are independent only if no member's white component comes from the
+    # stream of another member's (or draw's) phases; the old default seed + 1 was the
+    # next member's phase seed. A white component drawn from a phase seed would be
+    # rng(seed').normal(...) for some seed' of the ensemble (run and training records)
+    t = np.arange(201) * model.DT
+    phase_seeds = {s.seed + off + model.DRAW_STEP * j for s in model.FAMILY
+                   for off in (0, 1000) for j in range(20)}
+    for s in model.FAMILY[:2]:
+        clean = model.quasi_periodic(t, amplitude=s.amplitude, period=s.period, seed=s.seed)
+        noisy = model.quasi_periodic(t, amplitude=s.amplitude, period=s.period, seed=s.seed,
+                                     noise_std=0.05)
+        white = noisy - clean
+        assert abs(np.std(white) - 0.05) < 0.01          # 201 samples: sd of sd ~ 0.0025
+        for seed in phase_seeds:
+            other = np.random.default_rng(seed).normal(0.0, 0.05, t.shape)
+            assert not np.allclose(white, other), seed
+
+
 @pytest.mark.slow
 def test_plain_pid_is_back_calculation_with_infinite_tracking_time(member):
     # I_{k+1} = I_k + K h / Ti e_k + h / T_t (u_k - v_k): with T_t = inf the last term is

@@ -11,7 +11,7 @@ property                                    expected                            
 ==========================================  ======================================  ==========
 quasi_periodic                              A sum c_i cos(2 pi rho_i t / T + phi_i)  docstring
   random phases phi_i                       uniform on [0, 2 pi) (random phase)     docstring
-  white component                           mean 0, std noise_std, seed seed + 1    docstring
+  white component                           mean 0, std noise_std, rng([seed, 1])   docstring
 disturbance_family, record="run"            member i uses FAMILY[i].seed            FAMILY
   record="training"                         other phases, the same frequencies      docstring
 WindupPlant.steady_state(u)                 A x + B u = 0, C x = K_p u              rest
@@ -225,8 +225,11 @@ def test_quasi_periodic_white_component():
     assert np.std(e) == pytest.approx(0.05, rel=0.05)
     assert abs(np.mean(e)) < 4 * 0.05 / math.sqrt(t.size)
     assert abs(np.corrcoef(e[1:], e[:-1])[0, 1]) < 4 / math.sqrt(t.size)   # white
-    # seeded: noise_seed defaults to seed + 1, and another noise_seed gives another record
-    np.testing.assert_array_equal(noisy, quasi_periodic(t, noise_std=0.05, noise_seed=10, **kw))
+    # seeded: noise_seed defaults to the stream [seed, 1] (never a phase seed), and another
+    # noise_seed gives another record
+    np.testing.assert_array_equal(noisy, quasi_periodic(t, noise_std=0.05, noise_seed=[9, 1],
+                                                        **kw))
+    assert not np.array_equal(noisy, quasi_periodic(t, noise_std=0.05, noise_seed=10, **kw))
     np.testing.assert_array_equal(noisy, quasi_periodic(t, noise_std=0.05, **kw))
     assert not np.array_equal(noisy, quasi_periodic(t, noise_std=0.05, noise_seed=3, **kw))
 

@@ -161,8 +161,11 @@ def quasi_periodic(t, *, amplitude, period, seed, noise_std=0.0, noise_seed=None
         Seed of the component phases.
     noise_std : float, optional
         Standard deviation of an added white component (u units), seeded by `noise_seed`.
-    noise_seed : int, optional
-        Seed of that component (default ``seed + 1``).
+    noise_seed : int or sequence of int, optional
+        Seed of that component (any numpy seed). Default: the stream
+        ``default_rng([seed, 1])``, which no phase stream ``default_rng(seed')`` of
+        another member or draw can equal (the earlier default ``seed + 1`` was the
+        phase seed of the next member, so the two shared one random stream).
 
     Returns
     -------
@@ -189,7 +192,7 @@ def quasi_periodic(t, *, amplitude, period, seed, noise_std=0.0, noise_seed=None
         d += c * np.cos(2.0 * np.pi * rho * t / period + phi)
     d *= amplitude
     if noise_std > 0:
-        rng = np.random.default_rng(seed + 1 if noise_seed is None else noise_seed)
+        rng = np.random.default_rng([seed, 1] if noise_seed is None else noise_seed)
         d = d + rng.normal(0.0, noise_std, t.shape)
     return d
 
