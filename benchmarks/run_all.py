@@ -5,6 +5,7 @@ Usage (from the repository root, with the requirements installed)::
     python benchmarks/run_all.py            # everything (about 10 minutes)
     python benchmarks/run_all.py --quick    # chapter benchmarks only
     python benchmarks/run_all.py --install  # also time a clean install (downloads)
+    python benchmarks/run_all.py --book     # the book and test-loop figures only
 
 It runs every ``benchmarks/bench_*.py`` module's ``main()`` (each returns rows
 with the measured value, its target and a ratio against a baseline), then
@@ -67,6 +68,11 @@ def book_rows():
         proc, forced = build_book(tmp, execute="force")
         if proc.returncode != 0:
             raise SystemExit(f"book build failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+        # A forced build executes into a fresh cache of its own (_ext/twostage_exec.py),
+        # so the first build in cache mode executes every page again: build once to fill
+        # the cache, then time the rebuild with no change (a developer's second
+        # `jupyter-book build .`)
+        build_book(tmp, execute="cache")
         proc, cached = build_book(tmp, execute="cache")
     rows.append(_row("jupyter-book", "forced executed book build", forced))
     rows.append(_row("jupyter-book", "cached rebuild, no change", cached))
@@ -113,10 +119,12 @@ def print_table(rows):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="chapter benchmarks only")
+    parser.add_argument("--book", action="store_true",
+                        help="only the book build and fast-loop figures")
     parser.add_argument("--install", action="store_true",
                         help="also time a clean install into a fresh venv (downloads)")
     args = parser.parse_args(argv)
-    rows = chapter_rows()
+    rows = [] if args.book else chapter_rows()
     if not args.quick:
         rows += book_rows()
     if args.install:
