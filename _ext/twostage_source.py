@@ -28,7 +28,7 @@ from docutils import nodes
 
 ARCHIVE = "twostage-book-source.zip"
 #: What the source-tree fallback leaves out: build products, caches, local state.
-_SKIP_DIRS = {".git", "_build", "__pycache__", ".pytest_cache", ".ruff_cache",
+_SKIP_DIRS = {".git", "_build", "build", "dist", "__pycache__", ".pytest_cache", ".ruff_cache",
               ".hypothesis", ".ipynb_checkpoints", "mutants", ".venv", "venv",
               "node_modules"}
 _SKIP_PREFIXES = (".jupyter_cache",)

@@ -28,8 +28,8 @@ def test_archive_holds_the_tracked_files_and_no_build_products(tmp_path):
     for needed in ("README.md", "requirements.txt", "_toc.yml", "_config.yml",
                    "book/intro.md", "src/twostage/__init__.py", "tests/conftest.py"):
         assert needed in files, needed
-    assert not any(f.startswith(("_build/", ".jupyter_cache")) or f.endswith(".pyc")
-                   for f in files)
+    assert not any(f.startswith(("_build/", "build/", "dist/", ".jupyter_cache"))
+                   or f.endswith(".pyc") for f in files)
     zf = zipfile.ZipFile(src.write_archive(ROOT, tmp_path / "a.zip"))
     assert zf.namelist() == [f"twostage-book/{f}" for f in files]
     assert zf.read("twostage-book/README.md") == (ROOT / "README.md").read_bytes()
@@ -45,6 +45,7 @@ def test_archive_is_the_same_bytes_on_every_build(tmp_path):
 def test_outside_git_the_source_tree_without_caches(tmp_path):
     for rel in ("README.md", "src/pkg/mod.py", "src/pkg/__pycache__/mod.cpython-311.pyc",
                 "_build/html/index.html", ".jupyter_cache_forced/x.db", "x.egg-info/PKG",
+                "build/lib/pkg/mod.py", "dist/pkg-0.1.tar.gz",
                 ".git/config", "book/page.md"):
         path = tmp_path / "repo" / rel
         path.parent.mkdir(parents=True, exist_ok=True)
