@@ -115,8 +115,7 @@ def coefficient_diagram(design, ax=None, *, show_controller=True, annotate=True,
         if np.any(neg):
             ax.semilogy(ik[neg], np.abs(k[neg]), "v", color="red", ms=8, label=lab["kneg"])
     ax.set_xlim(n + 0.4, -0.4)                         # highest power on the left (Manabe)
-    ys = np.r_[np.abs(a), tau_line, np.abs(design.k[np.abs(design.k) > 0])]
-    ax.set_ylim(np.min(ys) / 2, np.max(ys) * 40)       # head room for the legend
+    ax.set_ylim(*_coefficient_ylim(design))
     ax.set_xticks(i)
     ax2 = ax.twinx()
     ig = np.arange(1, n)
@@ -126,9 +125,7 @@ def coefficient_diagram(design, ax=None, *, show_controller=True, annotate=True,
     ax2.semilogy(ig, design.stability.gamma, "^-", color=COLORS[2], label=lab["g"])
     ax2.semilogy(ig, design.stability.gamma_star, "v--", color=COLORS[3],
                  label=lab["gs"])
-    lo = min(np.min(design.stability.gamma_star[design.stability.gamma_star > 0]), 0.2)
-    hi = max(np.max(design.stability.gamma), 5.0)
-    ax2.set_ylim(lo / 2, hi * 4)
+    ax2.set_ylim(*_gamma_ylim(design))
     for a_ in (ax, ax2):                               # decade labels only (and faster redraw)
         a_.yaxis.set_minor_formatter(mticker.NullFormatter())
         if not mathtext:
@@ -155,6 +152,21 @@ def coefficient_diagram(design, ax=None, *, show_controller=True, annotate=True,
     ax.legend(h1 + h2, l1 + l2, loc="upper right",
               fontsize=_WIDE_LEGEND_PT if not mathtext else "small")
     return ax, ax2
+
+
+def _coefficient_ylim(design):
+    """Coefficient axis: every |a_i|, |k_i| > 0 and the tau line, head room for the legend."""
+    i = np.arange(design.P.size).astype(float)
+    ys = np.r_[np.abs(design.P), design.a0 * design.tau ** i,
+               np.abs(design.k[np.abs(design.k) > 0])]
+    return float(np.min(ys)) / 2, float(np.max(ys)) * 40
+
+
+def _gamma_ylim(design):
+    """Stability-index axis: the indices and their limits, at least 0.2 to 5."""
+    st = design.stability
+    lo = min(np.min(st.gamma_star[st.gamma_star > 0]), 0.2)
+    return float(lo) / 2, float(max(np.max(st.gamma), 5.0)) * 4
 
 
 def tau_line_label(tau, mathtext=True):
@@ -265,22 +277,13 @@ def exploration_limits(explorations):
     explorations = list(explorations)
     if not explorations:
         raise ValueError("explorations must hold at least one Exploration, got none")
-    cd, gam, ys, us = [], [], [], []
-    for e in explorations:
-        d = e.design
-        i = np.arange(d.P.size).astype(float)
-        k = np.abs(d.k[np.abs(d.k) > 0])
-        cd.append(np.r_[np.abs(d.P), d.a0 * d.tau ** i, k])
-        st = d.stability
-        gam += [min(np.min(st.gamma_star[st.gamma_star > 0]), 0.2) / 2,
-                max(np.max(st.gamma), 5.0) * 4]
-        if e.stable:
-            ys.append(e.step.y)
-            us.append(e.step.u)
-    cd = np.concatenate(cd)
+    cd = np.array([_coefficient_ylim(e.design) for e in explorations])
+    gam = np.array([_gamma_ylim(e.design) for e in explorations])
+    ys = [e.step.y for e in explorations if e.stable]
+    us = [e.step.u for e in explorations if e.stable]
     return ExplorationLimits(
-        coefficients=(float(np.min(cd)) / 2, float(np.max(cd)) * 40),
-        gamma=(float(min(gam)), float(max(gam))),
+        coefficients=(float(cd[:, 0].min()), float(cd[:, 1].max())),
+        gamma=(float(gam[:, 0].min()), float(gam[:, 1].max())),
         y=_span(np.concatenate(ys)) if ys else None,
         u=_span(np.concatenate(us)) if us else None)
 
@@ -421,10 +424,8 @@ def _refresh(fig, e, limits=None):
     for ax, sig in ((h["y"], e.step.y), (h["u"], e.step.u)):
         ax.get_lines()[-1].set_data(e.step.t, sig)
     if limits is None:
-        ys = np.r_[np.abs(d.P), d.a0 * d.tau ** float(i[-1]), np.abs(k[nz])]
-        h["cd"].set_ylim(np.min(ys) / 2, np.max(ys) * 40)
-        lo = min(np.min(st.gamma_star[st.gamma_star > 0]), 0.2)
-        h["gamma"].set_ylim(lo / 2, max(np.max(st.gamma), 5.0) * 4)
+        h["cd"].set_ylim(*_coefficient_ylim(d))
+        h["gamma"].set_ylim(*_gamma_ylim(d))
         for ax in (h["y"], h["u"]):
             ax.relim()
             ax.autoscale_view()
