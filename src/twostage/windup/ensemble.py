@@ -297,16 +297,23 @@ def _rounded(x, digits):
     return round(float(x), digits) + 0.0
 
 
-def _pm(x, digits=4):
+def _pm(x, digits=4, *, signed=True):
+    """"mean ± sd" of `x` (sample sd); the mean with its sign when `signed`."""
     x = np.asarray(x, dtype=float)
     sd = float(np.std(x, ddof=1)) if x.size > 1 else 0.0
-    return f"{_rounded(np.mean(x), digits):+.{digits}f} ± {_rounded(sd, digits):.{digits}f}"
+    sign = "+" if signed else ""
+    return f"{_rounded(np.mean(x), digits):{sign}.{digits}f} ± {_rounded(sd, digits):.{digits}f}"
 
 
 def _pm_abs(x, digits=4):
-    x = np.asarray(x, dtype=float)
-    sd = float(np.std(x, ddof=1)) if x.size > 1 else 0.0
-    return f"{_rounded(np.mean(x), digits):.{digits}f} ± {_rounded(sd, digits):.{digits}f}"
+    return _pm(x, digits, signed=False)
+
+
+def _error_cells(s, digits=4):
+    """The three error cells of the ratio and robustness tables for one Scores."""
+    return {"mean error": _cell(_pm(s.family("mean_error"), digits)),
+            "mean |ē|": _cell(_pm_abs(s.family("abs_error"), digits)),
+            "MSE": _cell(_pm_abs(s.family("mse"), digits))}
 
 
 def seed_table(study, names=("pid", "anti_windup", "two_stage", "slow_bias", "oracle"), *,
@@ -625,10 +632,7 @@ def ratio_table(rs):
     counts = f"records below anti-windup (of {aw.mse.size}): MSE / |ē|"
 
     def row(period, loop, s, count=True):
-        return {"layer period": period, "loop": loop,
-                "mean error": _cell(_pm(s.family("mean_error"))),
-                "mean |ē|": _cell(_pm_abs(s.family("abs_error"))),
-                "MSE": _cell(_pm_abs(s.family("mse"))),
+        return {"layer period": period, "loop": loop, **_error_cells(s),
                 counts: _cell(f"{int(np.sum(s.mse < aw.mse))} / "
                               f"{int(np.sum(s.abs_error < aw.abs_error))}") if count else "–"}
     rows = []
@@ -733,10 +737,7 @@ def robustness_table(rb, digits=4):
         k = lower.sum(axis=1)
         counts[label] = int(lower.sum())
         aw_mse[label] = float(np.mean(aw.family("mse")))
-        rows.append({"scenario": label,
-                     "mean error": _cell(_pm(two.family("mean_error"), digits)),
-                     "mean |ē|": _cell(_pm_abs(two.family("abs_error"), digits)),
-                     "MSE": _cell(_pm_abs(two.family("mse"), digits)),
+        rows.append({"scenario": label, **_error_cells(two, digits),
                      f"records with |ē| below anti-windup (of {n})": counts[label],
                      "of 6 per draw": f"{int(np.median(k)):d} "
                                             f"({int(k.min())}–{int(k.max())})"})
