@@ -58,13 +58,25 @@ __all__ = ["NUMPY", "CASADI"]
 
 
 def _np_unpack(x):
-    x = np.asarray(x)
+    if type(x) is not np.ndarray:                     # the simulator passes arrays: skip asarray
+        x = np.asarray(x)
     return tuple(x[..., i] for i in range(x.shape[-1]))
 
 
 def _np_pack(*components):
-    shape = np.broadcast_shapes(*(np.shape(c) for c in components))
-    out = np.empty((*shape, len(components)), dtype=np.result_type(*components))
+    # The simulator calls this 4 times per RK4 step with float arrays of one shape: that
+    # case skips broadcast_shapes and result_type (half the cost; the same values).
+    first = components[0]
+    same = type(first) is np.ndarray and first.dtype == np.float64
+    for c in components[1:]:
+        if not same:
+            break
+        same = type(c) is np.ndarray and c.shape == first.shape and c.dtype == np.float64
+    if same:
+        out = np.empty((*first.shape, len(components)))
+    else:
+        shape = np.broadcast_shapes(*(np.shape(c) for c in components))
+        out = np.empty((*shape, len(components)), dtype=np.result_type(*components))
     for i, c in enumerate(components):                # faster than np.stack on small arrays
         out[..., i] = c
     return out

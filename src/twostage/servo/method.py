@@ -31,7 +31,7 @@ import numpy as np
 from .. import _validate as v
 from ..fuzzy import Partition, RuleBase, left_shoulder, right_shoulder
 from ..supervisor import FuzzyBlend, GatedStructure
-from .model import TAU, U_MAX, H, switching_function
+from .model import TAU, U_MAX, H, _switching_curve
 
 __all__ = ["TimeOptimalLaw", "SampledTimeOptimalLaw", "zoh_model", "PaperLaw", "SaturatedPD",
            "PDI", "TwoStageGains",
@@ -79,7 +79,8 @@ class TimeOptimalLaw:
         self.lookahead = v.nonnegative(lookahead, "lookahead", what="prediction time")
 
     def _s(self, r, x, vel):
-        return switching_function(x - r, vel, u_max=self.u_max, tau=self.tau)
+        # switching_function without re-checking u_max and tau (checked in __init__)
+        return np.asarray(x - r, dtype=float) - _switching_curve(vel, self.u_max, self.tau)
 
     def __call__(self, r, y, members=None):
         x, vel = _split(y)

@@ -125,6 +125,12 @@ def switching_curve(y, *, u_max=U_MAX, tau=TAU):
     """
     u_max = v.positive(u_max, "u_max", what="control limit |u| <= u_max")
     tau = v.positive(tau, "tau", what="model time constant")
+    return _switching_curve(y, u_max, tau)
+
+
+def _switching_curve(y, u_max, tau):
+    """:func:`switching_curve` without its checks: for laws that checked u_max and tau
+    once, and call this at every sample."""
     a = np.abs(np.asarray(y, dtype=float)) / u_max
     return -np.sign(y) * tau * u_max * (a - np.log1p(a))         # (4) through (0, 0)
 

@@ -346,8 +346,11 @@ class BatchTwoStage:
             self.state = (xf, vf)
             x, vel = xf, vf
         e = np.asarray(r, dtype=float) - x
-        mu_e = np.clip((p["e_large"] - np.abs(e)) / (p["e_large"] - p["e_small"]), 0, 1)
-        mu_v = np.clip((p["v_large"] - np.abs(vel)) / (p["v_large"] - p["v_small"]), 0, 1)
+        # np.minimum(np.maximum(.)) is np.clip(., 0, 1), value for value, without its overhead
+        mu_e = np.minimum(np.maximum((p["e_large"] - np.abs(e)) / (p["e_large"] - p["e_small"]),
+                                     0.0), 1.0)
+        mu_v = np.minimum(np.maximum((p["v_large"] - np.abs(vel)) / (p["v_large"] - p["v_small"]),
+                                     0.0), 1.0)
         o = mu_e * mu_v
         self.blending = self.blending + ((o > 0) & (o < 1))       # samples inside the zone
         if self.sampled:       # the sampled law only where its gate is open (1b skips it)
@@ -357,6 +360,9 @@ class BatchTwoStage:
                 rr = np.broadcast_to(np.asarray(r, dtype=float), np.shape(o)).reshape(-1)
                 u_to.reshape(-1)[need] = self.laws[0.0](rr[need],
                                                         np.reshape(y, (-1, 2))[need])
+        elif len(self.laws) == 1:      # one look-ahead for all: np.select would copy u_to
+            (law,) = self.laws.values()
+            u_to = law(r, y)
         else:                  # each member's own look-ahead (every member matches one law)
             u_to = np.select([p["lookahead"] == d for d in self.laws],
                              [law(r, y) for law in self.laws.values()])
