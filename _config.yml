@@ -79,10 +79,14 @@ sphinx:
     # _ext/twostage_book.py: warnings are errors even without -W, and these
     # pages must carry saved widget state (kernel-free explorers).
     twostage_strict: true
-    # _ext/twostage_exec.py starts these pages first (the rest longest source first):
-    # the synthesis re-runs every part-one study, the book's longest run by far
+    # _ext/twostage_exec.py starts these pages first, in this order (the rest longest
+    # source first); the downloads test runs the .ipynb downloads in the same order. They
+    # are the longest runs (measured): the synthesis re-runs every part-one study, and the
+    # chapter-1 page runs its study from a short source.
     twostage_execute_first:
       - book/synthesis
+      - book/lb600
+      - book/multistage
     # where the "needs a running notebook" marker sends the reader
     twostage_notebook_route: "{ref}`sec-notebook-route`"
     twostage_widget_pages:

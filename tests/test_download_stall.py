@@ -31,13 +31,15 @@ from bookbuild import ROOT
 sys.path.insert(0, str(ROOT / "tools"))
 import download_stress  # noqa: E402  (the tool, put on the path above)
 
-#: runs per mode: 8 runs, two at a time (about 6 s each on a quiet machine, 40 s under load)
-RUNS = 8
+#: runs per mode, two at a time (about 6 s each on a quiet machine, 40 s under load). The
+#: exposure is the number of exchanges after the widget, RUNS x SHORT_CELLS = 240 as with
+#: the former 8 x 30, in half the kernel start-ups (most of a run's time)
+RUNS = 4
 #: per-cell timeout (s): each cell here takes well under a second, the explorer cell a
 #: few seconds on a loaded machine; a stall costs the whole timeout
 TIMEOUT = 30.0
 #: short cells after the widget: request/reply exchanges, each a chance to miss a reply
-SHORT_CELLS = 30
+SHORT_CELLS = 60
 
 
 def _stall_prone(folder):

@@ -38,6 +38,7 @@ from twostage.notebook import glue
 
 sys.path.insert(0, str(ROOT / "_ext"))
 import twostage_editions as ed  # noqa: E402  (the extension folder is not a package)
+import twostage_exec  # noqa: E402
 import twostage_notebooks as tn  # noqa: E402
 
 from test_notebooks import MYST_LEFT, _stub_context  # noqa: E402
@@ -50,8 +51,13 @@ if os.environ.get("TWOSTAGE_TEST_PAGES"):   # developer shortcut with TWOSTAGE_B
 FINGERPRINT_WORDS = 6
 #: s per cell: the book build's own limit (_config.yml execute.timeout; it was 100 here
 #: while the build allowed 300, and a loaded run timed the synthesis study out)
-NOTEBOOK_TIMEOUT = yaml.safe_load((ROOT / "_config.yml").read_text(encoding="utf-8"))[
-    "execute"]["timeout"]
+CONFIG = yaml.safe_load((ROOT / "_config.yml").read_text(encoding="utf-8"))
+NOTEBOOK_TIMEOUT = CONFIG["execute"]["timeout"]
+#: the downloads run in the build pool's order (``twostage_execute_first``, then the
+#: longest source first), so that the longest run does not start last and finish alone
+DOWNLOAD_ORDER = [item[0] for item in twostage_exec.execution_order(
+    [(page, ROOT / f"{page}.md") for page in CHAPTERS],
+    CONFIG["sphinx"]["config"].get("twostage_execute_first", ()))]
 
 
 def _source(page):
@@ -438,7 +444,7 @@ def test_every_chapter_notebook_download_runs_outside_the_repository(site, tmp_p
     finishes without an error and every check cell says "Right"."""
     base, html = site
     urls = []
-    for page in CHAPTERS:
+    for page in DOWNLOAD_ORDER:
         text = (html / f"{page}.html").read_text(encoding="utf-8")
         links = re.findall(r'href="([^"]+\.ipynb)"', text)
         assert links, f"{page}: no .ipynb in the download menu"
@@ -448,7 +454,7 @@ def test_every_chapter_notebook_download_runs_outside_the_repository(site, tmp_p
     with ThreadPoolExecutor(max_workers=2) as pool:
         runs = list(pool.map(lambda pu: _run_notebook(
             pu[1], work / pu[1].rsplit("/", 1)[-1][:-6],
-            html.parent / "jupyter_execute" / f"{pu[0]}.glue.json"), zip(CHAPTERS, urls,
+            html.parent / "jupyter_execute" / f"{pu[0]}.glue.json"), zip(DOWNLOAD_ORDER, urls,
                                                                          strict=True)))
     failed = {str(t.name): p.stderr[-3000:] for t, p in runs if p.returncode != 0}
     assert not failed, failed
