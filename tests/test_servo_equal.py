@@ -284,11 +284,13 @@ def test_tuned_parameters_lie_in_their_spaces():
 
 # --------------------------------------------------------------------------- shipped data
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["filtered PD"])
+@pytest.mark.parametrize("name", ["filtered PD", "PD (the paper's linear controller)"])
 def test_retuning_finds_the_shipped_parameters(name):
     # the tuner is deterministic (differential evolution, fixed seed and budget): re-tuning
-    # returns the shipped point; tolerance: the JSON's float round trip only. One cheap
-    # candidate (3 parameters, ~0.15 s an evaluation): all ten at BUDGET take ~40 min
+    # returns the shipped point; tolerance: the JSON's float round trip only. Two cheap
+    # candidates (2-3 parameters, ~0.15 s an evaluation), the simplest rival and the
+    # paper's own (chapter 5 judges the paper's claim against it): all eleven at BUDGET
+    # take ~40 min
     res = equal.tune_all([name])[name]
     assert res.budget == equal.BUDGET
     shipped = equal.tuned()[name]

@@ -44,7 +44,7 @@ import pandas as pd
 
 from .. import _validate as v
 from .. import contest as ct
-from .method import TWO_STAGE, TWO_STAGE_LOOKAHEAD
+from .method import FAIR_PD, TWO_STAGE, TWO_STAGE_LOOKAHEAD, SaturatedPD
 from .model import TAU, H, minimum_time_analytic, settling_time_bound
 from .mpc import MPC, MPC_DEFAULT
 from .rivals import FILTERED_PD, PTOS, PTOS_GAINS, FilteredPD, FilteredPID, MinTimeFeedforward
@@ -86,7 +86,7 @@ FAIL_RATIO = 1.5
 #: One tuner for all: differential evolution, this budget of evaluations and seed. One
 #: evaluation (7 tuning moves, one clean run and 20 noisy runs each) costs 0.13-0.4 s of
 #: CPU for the linear designs and the two-stage twins, about 1.3 s for the MPC and 2 s
-#: for the sampled-law variant: 300 evaluations of all ten is about 30 min of one core,
+#: for the sampled-law variant: 300 evaluations of all eleven is about 30 min of one core,
 #: the most this shared machine affords (issue 31; 100 before).
 BUDGET = 300
 SEED = 0
@@ -101,6 +101,9 @@ TUNED_PATH = "data/tuned.json"
 FEEDFORWARD = "min-time feedforward + filtered PD(I)"
 #: The named variant whose first stage is exact on the sample grid (issue 31, item 3).
 SAMPLED = "two-stage, sampled law"
+#: The paper's rival (its linear controller of Fig. 6), a candidate tuned like the others:
+#: chapter 5 judges the paper's claim against it.
+PAPER_RIVAL = "PD (the paper's linear controller)"
 
 
 @dataclass(frozen=True)
@@ -199,6 +202,7 @@ def _two_stage(h, *, Kp, Kd, Ki, e_small, e_ratio, v_small, v_ratio, lookahead=0
 _FACTORIES = {
     "two-stage": _two_stage,
     "two-stage, sampled law": partial(_two_stage, sampled=True),
+    "PD": lambda h, **p: SaturatedPD(p["Kp"], p["Kd"]),
     "filtered PD": lambda h, **p: FilteredPD(p["Kp"], p["Kd"], p["Tf"], dt=h),
     "filtered PID, zone": lambda h, **p: FilteredPID(p["Kp"], p["Kd"], p["Tf"], p["Ki"],
                                                      zone=p["zone"], dt=h),
@@ -370,6 +374,10 @@ _CANDIDATES = {
         "a named variant: the filtered-PDI design whose first stage is exact on the sample "
         "grid (lands on the switching curve and on the target at sample instants; "
         ":class:`~twostage.servo.method.SampledTimeOptimalLaw`), no look-ahead"),
+    PAPER_RIVAL: (
+        "PD", ct.Space([P("Kp", 0.2, 20.0, scale="log"), P("Kd", 0.05, 10.0, scale="log")]),
+        dict(zip(("Kp", "Kd"), FAIR_PD, strict=True)),
+        "the paper's rival (Fig. 6): PD on the raw measurements, saturated by the loop"),
     "filtered PD": (
         "filtered PD", ct.Space(_filter_space()),
         dict(zip(("Kp", "Kd", "Tf"), FILTERED_PD, strict=True)), "PD on filtered measurements"),
@@ -409,7 +417,7 @@ def candidates():
     --------
     >>> names = list(candidates())
     >>> sum("two-stage" in n for n in names), len(names)
-    (4, 10)
+    (4, 11)
     """
     out = {}
     for name, (family, space, default, note) in _CANDIDATES.items():
@@ -750,6 +758,7 @@ COSTS = {
     "two-stage, sampled law": (3.0, "sampled switching law 1 (a 2 x 2 dead-beat product, "
                                     "a bisection in the switching period only) + PDI 1 + "
                                     "supervisor 1"),
+    "PD": (1.0, "PD: 1"),
     "filtered PD": (1.0, "filters and PD: 1"),
     "filtered PID, zone": (1.0, "filters and PID: 1"),
     "filtered PID, back-calculation": (1.0, "filters and PID: 1"),
@@ -779,4 +788,4 @@ def contest_study(outcome=None, flips=None):
         bound="no |u| <= 1 controller settles before the bound of eq. (servo-bound), "
               "rounded up to the sample grid",
         paper_claim="about 20 % faster than the linear controller (Fig. 6)",
-        paper_rival="")      # the paper's linear controller (an unfiltered PD) is context
+        paper_rival=PAPER_RIVAL, paper_design="two-stage (paper's structure)")
