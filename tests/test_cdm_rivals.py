@@ -112,11 +112,13 @@ def test_flips_no_noise_bound_flips(shipped):
     tuned, starts, comparison, out = shipped
     changes = rivals.rival_changes(tuned, starts)
     flips = ct.flip_table(comparison, changes, base=out)
-    # issue 29 item 4: the page's flips table (its frame, its extra column, its format)
-    frame = flips.to_frame().drop(columns=["two stage"])
-    frame["CDM feasible"] = [True] + list(rivals.cdm_feasible(comparison, changes).values())
-    assert_printed(frame.style.format({"median gain": "{:+.1%}"}).hide(axis="index"),
-                   "cdm_flips")
+    # issue 29 item 4: the page's flips table (its frame and view, as the page calls them)
+    frame = cdm.flips_frame(flips, comparison, changes)
+    assert_printed(cdm.flips_view(frame), "cdm_flips")
+    # a row's word is void exactly where CDM cannot meet that row's constraints; the base
+    # row is the comparison on the page
+    assert ((frame["verdict"] == "void") == ~frame["CDM feasible"]).all()
+    assert frame.loc[0, "median gain"] == out.verdict.median
     rows = {r.change: r for r in flips.rows}
     assert rows["no noise bound"].flipped and rows["no noise bound"].verdict.word == "loses"
     assert not rows["wider mismatch"].flipped and not rows["PI as the rival"].flipped

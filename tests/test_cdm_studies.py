@@ -173,9 +173,8 @@ def test_tau_rule_table():
     assert t.loc[60.0, "RHP poles"] != "–" and t.loc[40.0, "RHP poles"] == "–"
     assert t.loc[60.0, "sampled loop"] == "diverges"
     assert t["sampled loop"].iloc[:4].str.startswith("follows").all()
-    # issue 29 item 4: the page's table (its call: these defaults, its format)
-    assert_printed(t.style.format({"max |u|": "{:.3f}", "M_s": "{:.3g}"}).format_index("{:g}"),
-                   "cdm_tau_rule")
+    # issue 29 item 4: the page's table (its call: these defaults, its view)
+    assert_printed(cdm.tau_rule_view(t), "cdm_tau_rule")
     assert np.all(np.diff(t["max |u|"]) < 0)
     assert t["guard passes"].tolist() == [True, True, False, False, False]
     with pytest.raises(TypeError, match="model must be an FOPDT"):

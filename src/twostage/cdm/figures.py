@@ -26,7 +26,8 @@ from .studies import explore
 __all__ = ["coefficient_diagram", "plot_response", "plot_variations", "plot_tracking",
            "exploration_figure", "plot_exploration", "ExplorationLimits", "exploration_limits",
            "structure_figure", "plot_delay_runs", "plot_saturated_runs", "exploration_alt",
-           "ComparisonTables", "comparison_tables"]
+           "ComparisonTables", "comparison_tables", "stability_cases_view", "pade_view",
+           "tau_rule_view", "equal_terms_view", "flips_view"]
 
 #: Legend text of the wide (9 in) widget and explorer figures, in pt: 9 pt stays above
 #: 9 px when the figure is scaled into the 670 px column (CONTRIBUTING.md, "Figures").
@@ -604,3 +605,70 @@ def comparison_tables(table):
                 .set_table_styles([{"selector": "th, td", "props": "padding: 0.2em 0.7em"}]))
 
     return ComparisonTables(performance=styled(_PERFORMANCE, 3), robustness=styled(_ROBUSTNESS, 3))
+
+
+#: The page's cell padding for its wide tables (the equal-terms and flips tables).
+_PADDING = [{"selector": "th, td", "props": "padding: 0.2em 0.6em"}]
+
+
+def stability_cases_view(table):
+    """The stability-cases table for the page, every number to 4 decimals.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`twostage.cdm.stability_cases`.
+    """
+    return table.style.format(precision=4)
+
+
+_PADE_HEADERS = {"Padé valid to (rad/s)": "5° band (rad/s)", "crossover (rad/s)": "crossover",
+                 "M_s": "Mₛ", "max |y_exact − y_model|": "max dev."}
+
+
+def pade_view(table):
+    """The Padé table for the page: short headers, frequencies to 3 decimals, M_s to 3 digits.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`twostage.cdm.pade_table` (indexed by Padé order and τ).
+    """
+    return (table.rename(columns=_PADE_HEADERS).style
+            .format({"5° band (rad/s)": "{:.3f}", "crossover": "{:.3f}", "Mₛ": "{:.3g}",
+                     "max dev.": "{:.2g}"})
+            .format_index("{:g}", axis=0, level=1))
+
+
+def tau_rule_view(table):
+    """The τ-rule table for the page: the control peak to 3 decimals, M_s to 3 digits.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`twostage.cdm.tau_rule` (indexed by τ).
+    """
+    return table.style.format({"max |u|": "{:.3f}", "M_s": "{:.3g}"}).format_index("{:g}")
+
+
+def equal_terms_view(table):
+    """The equal-terms table for the page: every number to 3 decimals, padded cells.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`twostage.cdm.equal_terms_table`.
+    """
+    return table.style.format(precision=3).set_table_styles(_PADDING)
+
+
+def flips_view(frame):
+    """The flips table for the page: the median gain in %, no index, padded cells.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        From :func:`twostage.cdm.flips_frame`.
+    """
+    return frame.style.format({"median gain": "{:+.1%}"}).hide(axis="index").set_table_styles(
+        _PADDING)

@@ -20,18 +20,38 @@ from ..tuning import FOPDT, tune
 from ._analysis import (
     DiscreteCDMController,
     Response,
+    coefficient_variation_ranges,
     delay_loop_comparison,
     pade_check,
     step_response,
 )
-from ._design import MS_MAX, CDMDesign, design, pade_model, peak_control
+from ._design import (
+    DISTURBANCES,
+    MS_MAX,
+    CDMDesign,
+    controller_degrees,
+    design,
+    pade_model,
+    peak_control,
+    tau_for_saturation,
+)
 from ._standard import stability_conditions, target_polynomial
 from .model import paper_plant
-from .rivals import LB600_DT, LB600_HORIZON, LB600_LOAD, LB600_PADE_ORDER, LB600_TAU
+from .rivals import (
+    LB600_DT,
+    LB600_HORIZON,
+    LB600_LOAD,
+    LB600_PADE_ORDER,
+    LB600_TAU,
+    cdm_feasible,
+    loop_figures,
+)
 
 __all__ = ["Exploration", "explore", "gamma_sweep", "StabilityCensus", "stability_census",
            "lipatov_sokolov_boundary", "PAPER_DESIGN", "format_polynomial", "paper_comparison",
-           "saturated_runs", "LB600Comparison", "lb600_comparison", "pade_table", "tau_rule"]
+           "saturated_runs", "LB600Comparison", "lb600_comparison", "pade_table", "tau_rule",
+           "structure_table", "STABILITY_CASES", "stability_cases", "variation_table",
+           "SATURATION_LIMITS", "saturation_table", "equal_terms_table", "flips_frame"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -521,3 +541,205 @@ def tau_rule(model=REFERENCE_MODEL, *, taus=(20.0, 25.0, 30.0, 40.0, 60.0), pade
                                       else f"follows ({chk.max_deviation:.1e})"),
                      "guard passes": c.ok})
     return pd.DataFrame(rows).set_index("τ (s)")
+
+
+def structure_table(m=2):
+    """Paper Table 1 (after Hamamci) as the chapter prints it: the degrees for each disturbance.
+
+    Parameters
+    ----------
+    m : int
+        Degree of the plant denominator D(s) of the last column's example, m >= 1.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by the expected disturbance (:data:`twostage.cdm.DISTURBANCES`): deg A,
+        deg B and deg P in terms of m ("m+1", "2m"), the condition on A's lowest
+        coefficients, and (p, q, n) for the given m (:func:`twostage.cdm.controller_degrees`).
+
+    Examples
+    --------
+    >>> structure_table().loc["ramp", ["deg A", "deg P", "condition"]].tolist()
+    ['m+1', '2m+1', 'l0 = l1 = 0']
+    """
+    m = v.integer(m, "m", minimum=1, what="degree of the plant denominator D(s)")
+    rows = []
+    for dist in DISTURBANCES:
+        d = controller_degrees(m, dist)
+        rows.append({"expected disturbance": dist,
+                     "deg A": "m" + f"{d.degree_A - m:+d}".replace("+0", ""),
+                     "deg B": "m" + f"{d.degree_B - m:+d}".replace("+0", ""),
+                     "deg P": f"2m{d.degree_P - 2 * m:+d}".replace("+0", ""),
+                     "condition": d.condition,
+                     f"for m = {m}: (p, q, n)": (d.degree_A, d.degree_B, d.degree_P)})
+    return pd.DataFrame(rows).set_index("expected disturbance")
+
+
+#: The chapter's three index vectors γ (γ_1 first) checked against the stability conditions:
+#: the paper's standard form (paper eq. 14), a quintic that meets the "1.12 γ*" form and is
+#: unstable, and the best point of a Nelder–Mead search (30 random starts for each degree
+#: 5 to 7, run once outside the book) for the largest min γ_i/γ_i* of an unstable polynomial.
+STABILITY_CASES = {"paper (n = 4)": (2.5, 2.0, 2.0),
+                   "1.12 counterexample": (4.5, 0.92, 1.67, 2.5),
+                   "worst found": (18.862217, 0.203964, 7.782809, 0.494322)}
+
+
+def stability_cases(cases=None):
+    """The stability conditions of :func:`twostage.cdm.stability_conditions` on named γ vectors.
+
+    Parameters
+    ----------
+    cases : dict of str -> sequence of float, optional
+        Name -> stability indices γ_1 .. γ_{n-1} of a target polynomial with τ = 1
+        (:func:`twostage.cdm.target_polynomial`); :data:`STABILITY_CASES` by default.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by case: γ (3 significant digits), min γ_i/γ_i* over i = 2 .. n-2, min
+        γ_iγ_{i+1}, the verdict of the 1.12 form and of the sufficient condition ("stable"
+        or "–"), and the largest real part of the roots.
+
+    Examples
+    --------
+    >>> t = stability_cases()
+    >>> t.loc["1.12 counterexample", ["1.12 form", "sufficient"]].tolist()
+    ['stable', '–']
+    >>> bool(t.loc["1.12 counterexample", "max Re(root)"] > 0)
+    True
+    """
+    cases = STABILITY_CASES if cases is None else cases
+    if not isinstance(cases, dict) or not cases:
+        raise TypeError(f"cases must be a non-empty dict of name -> gamma, got {cases!r}")
+    rows = []
+    for name, g in cases.items():
+        g = v.vector(g, "cases", what=f"the stability indices of {name!r}")
+        r = stability_conditions(target_polynomial(1.0, g))
+        inner = slice(1, len(g) - 1)
+        rows.append({"case": name, "γ": ", ".join(f"{x:.3g}" for x in g),
+                     "min γᵢ/γᵢ*": float(np.min((r.gamma / r.gamma_star)[inner])),
+                     "min γᵢγᵢ₊₁": float(np.min(r.gamma[:-1] * r.gamma[1:])),
+                     "1.12 form": "stable" if r.manabe_112 else "–",
+                     "sufficient": "stable" if r.sufficient_stable else "–",
+                     "max Re(root)": r.max_real_part})
+    return pd.DataFrame(rows).set_index("case")
+
+
+def variation_table(p, **kwargs):
+    """How far each coefficient a_i of `p` may be scaled alone with P staying stable.
+
+    Parameters
+    ----------
+    p : array_like
+        Characteristic polynomial, highest power first.
+    **kwargs
+        Passed to :func:`twostage.cdm.coefficient_variation_range` (search range, rtol).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by the power i: the lowest and highest factor (0: any positive factor,
+        inf: no upper limit) and whether Manabe and Kim's 0.5–3 range lies inside.
+
+    Examples
+    --------
+    >>> t = variation_table(target_polynomial(1.6, (2.5, 2.0, 2.0)))
+    >>> bool(t["0.5–3 inside?"].all()), round(float(t.loc[2, "lowest factor"]), 3)
+    (True, 0.45)
+    """
+    ranges = coefficient_variation_ranges(p, **kwargs)
+    return pd.DataFrame({"power i": np.arange(ranges.shape[0]), "lowest factor": ranges[:, 0],
+                         "highest factor": ranges[:, 1],
+                         "0.5–3 inside?": (ranges[:, 0] < 0.5) & (ranges[:, 1] > 3.0)}
+                        ).set_index("power i")
+
+
+#: The actuator limits of the chapter's saturation table (|u| <= u_max).
+SATURATION_LIMITS = (1.05, 1.5, 2.0, 5.0, 10.0)
+
+
+def saturation_table(plant=None, *, u_maxes=SATURATION_LIMITS, rtol=1e-4):
+    """Step 8 of the algorithm (:func:`twostage.cdm.tau_for_saturation`) for several limits.
+
+    Parameters
+    ----------
+    plant : control.TransferFunction, optional
+        The rational plant; the paper's (:func:`twostage.cdm.paper_plant`) by default.
+    u_maxes : sequence of float
+        Actuator limits.
+    rtol : float
+        Relative tolerance of the bisection on τ.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by u_max: the smallest τ, the settling time 2.5 τ it implies, the
+        unsaturated control peak, M_s of the guarded answer and how many designs the
+        search evaluated.
+
+    Examples
+    --------
+    >>> t = saturation_table(u_maxes=(2.0,))
+    >>> round(float(t.loc[2.0, "max |u|"]), 3)
+    2.0
+    """
+    plant = paper_plant() if plant is None else plant
+    rows = []
+    for u_max in u_maxes:
+        s = tau_for_saturation(plant, u_max=u_max, rtol=rtol)
+        rows.append({"u_max": u_max, "smallest τ (s)": s.tau, "t_s ≈ 2.5 τ (s)": 2.5 * s.tau,
+                     "max |u|": s.peak_u, "Mₛ": s.check.peak_sensitivity,
+                     "designs evaluated": s.history.shape[1]})
+    return pd.DataFrame(rows).set_index("u_max")
+
+
+def equal_terms_table(comparison, outcome, model=REFERENCE_MODEL):
+    """The equal-terms table: each candidate on the model and its held-out distribution.
+
+    Parameters
+    ----------
+    comparison : twostage.contest.Comparison
+        From :func:`twostage.cdm.rivals.rival_comparison`.
+    outcome : twostage.contest.Outcome
+        ``comparison.run()``.
+    model : FOPDT
+        The plant of the "(model)" columns (:func:`twostage.cdm.rivals.loop_figures`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by candidate: M_s, |C(j∞)| and load IAE on the model, then the median,
+        IQR, worst and failures of the load IAE over the held-out plants.
+    """
+    rows = []
+    for c in comparison.candidates:
+        f = loop_figures(c.make(outcome.params[c.name]), model)
+        sm = outcome.scores[c.name].summary("load IAE")
+        rows.append({"candidate": c.name, "Mₛ": f.peak_sensitivity, "|C(j∞)|": f.hf_gain,
+                     "load IAE (model)": f.load_iae, "median": sm.median, "IQR": sm.iqr,
+                     "worst": sm.worst, "failures": sm.failures})
+    return pd.DataFrame(rows).set_index("candidate")
+
+
+def flips_frame(flips, comparison, changes):
+    """The flips table as the chapter shows it, with the column "CDM feasible".
+
+    Parameters
+    ----------
+    flips : twostage.contest.FlipTable
+        ``contest.flip_table(comparison, changes, base=...)``.
+    comparison : twostage.contest.Comparison
+    changes : sequence of twostage.contest.Change
+        The changes of `flips` (:func:`twostage.cdm.rivals.rival_changes`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        :meth:`FlipTable.to_frame` without the "two stage" column (always CDM), plus
+        whether the tuned CDM design meets each row's constraints
+        (:func:`twostage.cdm.rivals.cdm_feasible`; the base row: it is tuned there).
+    """
+    frame = flips.to_frame().drop(columns=["two stage"])
+    frame["CDM feasible"] = [True] + list(cdm_feasible(comparison, changes).values())
+    return frame
