@@ -149,7 +149,7 @@ def test_saturation_table_meets_each_limit():
 
 @pytest.mark.slow
 def test_pade_view_and_its_stability_column():
-    t = cdm.pade_table(REFERENCE_MODEL, orders=(1, 2, 3), taus=(10.0, 15.0, 20.0, 30.0, 40.0),
+    t = cdm.pade_table(REFERENCE_MODEL, orders=(1, 2, 3), taus=cdm.PADE_TAUS,
                        dt=0.1)
     assert_printed(cdm.pade_view(t), "cdm_pade")
     # "stable" (argument principle on the exact-delay quasi-polynomial) agrees with the
@@ -199,7 +199,7 @@ def test_equal_terms_table_meets_the_constraints(shipped):
 
 @pytest.mark.slow
 def test_gamma_sweep_table():
-    t = cdm.gamma_sweep((0.95, 1.2, 1.5, 2.0, 2.5, 3.0), index=2, tau=1.6,
+    t = cdm.gamma_sweep(cdm.GAMMA2_VALUES, index=2, tau=1.6,
                         gamma=(2.5, 2.0, 2.0), t_final=80.0, n=4000)
     assert_printed(as_page(t, "{:.2f}"), "cdm_gamma_sweep")
     # gamma_2* = 1/gamma_1 + 1/gamma_3 = 0.9 (paper eq. 6) whatever gamma_2 is

@@ -117,6 +117,8 @@ from .figures import (
 )
 from .model import PAPER_PLANT, paper_plant
 from .studies import (
+    GAMMA2_VALUES,
+    PADE_TAUS,
     PAPER_DESIGN,
     SATURATION_LIMITS,
     STABILITY_CASES,

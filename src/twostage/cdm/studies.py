@@ -51,7 +51,8 @@ __all__ = ["Exploration", "explore", "gamma_sweep", "StabilityCensus", "stabilit
            "lipatov_sokolov_boundary", "PAPER_DESIGN", "format_polynomial", "paper_comparison",
            "saturated_runs", "LB600Comparison", "lb600_comparison", "pade_table", "tau_rule",
            "structure_table", "STABILITY_CASES", "stability_cases", "variation_table",
-           "SATURATION_LIMITS", "saturation_table", "equal_terms_table", "flips_frame"]
+           "SATURATION_LIMITS", "saturation_table", "equal_terms_table", "flips_frame",
+           "GAMMA2_VALUES", "PADE_TAUS"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,6 +98,11 @@ def explore(tau=1.6, gamma=(2.5, 2.0, 2.0), *, plant=None, disturbance="step",
     peak = float(np.max(np.abs(resp.u))) if st.stable else np.inf
     return Exploration(design=d, step=resp, stable=st.stable, overshoot=over, peak_u=peak)
 
+
+
+#: The values of γ_2 of the chapter's sweep table and of its kernel-free explorer (the same
+#: designs): from just above the limit γ_2* = 0.9 of the standard form to 1.5 times its 2.
+GAMMA2_VALUES = (0.95, 1.2, 1.5, 2.0, 2.5, 3.0)
 
 
 def gamma_sweep(values, *, index=2, tau=1.6, gamma=(2.5, 2.0, 2.0), t_final=80.0, n=4000):
@@ -480,6 +486,11 @@ def lb600_comparison(model=REFERENCE_MODEL, *, tau=LB600_TAU, pade_order=LB600_P
                                  load_time=load_time, load=load)
     return LB600Comparison(model=model, design=d, runs=tuple(runs), autotune=test,
                            autotune_pid=p_auto)
+
+
+#: The τ (s) of the chapter's Padé table: from 10 s, faster than any design that passes,
+#: to 40 s, where the order-2 design has lost its robustness.
+PADE_TAUS = (10.0, 15.0, 20.0, 30.0, 40.0)
 
 
 def pade_table(model=REFERENCE_MODEL, *, orders=(1, 2, 3), taus=(10.0, 15.0, 20.0, 30.0),
