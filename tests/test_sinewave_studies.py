@@ -22,6 +22,9 @@ import pytest
 
 from printed import assert_printed
 from twostage import sinewave
+from twostage.pid import DiscretePID, PIDParameters
+from twostage.simulate import simulate_loop
+from twostage.sinewave import studies
 
 
 @pytest.fixture(scope="module")
@@ -118,3 +121,34 @@ def test_the_pages_setpoint_weighting_table_prints_the_pinned_numbers(designs):
     # the oracle on issue 33's overshoots is test_sinewave_rivals (a 6-digit copy of K, T_i, T_d)
     weighting = sinewave.setpoint_weighting(designs[50.0].pid, (1.0, 0.5, 0.3))
     assert_printed(weighting.round(3).style, "sinewave_setpoint_weighting")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kwargs", [
+    {},                                                        # the page's Fig. 7 runs
+    {"pid": (12.0, 0.5, 0.12)},                                # ZN-like: hits the ±10 V limits
+    {"b": 0.3, "derivative_on": "error", "load": "maximum"},
+    {"noise_std": 0.02, "seed": 4, "load": 2.5},
+    {"pid": (12.0, 0.5, 0.12), "u_limits": None, "load": "minimum"},
+    {"pid": (1.5, float("inf"), 0.0)},                         # P only: no integral update
+])
+def test_speed_loop_fast_path_is_simulate_loop_bit_for_bit(kwargs):
+    # speed_loop runs the loop on Python floats (studies._pid_loop) for speed; the defining
+    # property is identity with the general simulate_loop + DiscretePID, to the last bit
+    # (np.array_equal, no tolerance), saturated or not, with noise, either derivative
+    kwargs = dict(kwargs)
+    pid = PIDParameters(*kwargs.pop("pid", (3.0, 1.6, 0.4)))
+    load, u_limits = kwargs.pop("load", "medium"), kwargs.pop("u_limits", (-10.0, 10.0))
+    noise_std, seed = kwargs.pop("noise_std", 0.0), kwargs.pop("seed", None)
+    controller = DiscretePID(pid, dt=0.01, N=10.0, u_limits=u_limits, **kwargs)
+    args = (sinewave.motor_model(load), controller, 30.0)
+    run = {"dt": 0.01, "reference": lambda t: 1.0 if t >= 1.0 else 0.0,
+           "disturbance": lambda t: 0.5 if t >= 20.0 else 0.0, "disturbance_channel": "plant",
+           "u_limits": u_limits, "noise_std": noise_std, "seed": seed}
+    fast, slow = studies._pid_loop(*args, **run), simulate_loop(*args, **run)
+    for name in ("t", "r", "y", "y_measured", "v", "u", "d", "x"):
+        a, b = getattr(fast, name), getattr(slow, name)
+        assert a.shape == b.shape and np.array_equal(a, b), name
+    assert fast.dt == slow.dt
+    if u_limits is not None and "b" not in kwargs and pid.K == 12.0:
+        assert np.any(np.abs(slow.u) == 10.0)                  # the case really saturates

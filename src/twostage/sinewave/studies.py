@@ -8,15 +8,17 @@ the margins and runs of several PIDs on the three loads.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import control
 import numpy as np
 import pandas as pd
 
 from .. import _validate as v
 from ..metrics import settling_time
 from ..pid import DiscretePID, PIDParameters
-from ..simulate import LoopResult, simulate_loop
+from ..simulate import LinearPlant, LoopResult, signal, simulate_loop
 from ._lti import siso
 from .design import Dispersion, RobustPID, dispersion, pid_from_point, robust_pid
 from .identification import sine_experiment
@@ -115,11 +117,15 @@ def speed_loop(pid, load="medium", *, reference=1.0, step_time=1.0, load_torque=
     plant = motor_model(load, parameters=parameters)
     controller = DiscretePID(pid, dt=dt, N=N, derivative_on=derivative_on, u_limits=u_limits,
                              b=b)
-    loop = simulate_loop(plant, controller, t_final, dt=dt,
-                         reference=lambda t: reference if t >= step_time else 0.0,
-                         disturbance=lambda t: load_torque if t >= load_time else 0.0,
-                         disturbance_channel="plant", u_limits=u_limits,
-                         noise_std=noise_std, seed=seed)
+    noise_std = v.nonnegative(noise_std, "noise_std", what="measurement noise std, V")
+    args = (plant, controller, t_final)
+    kwargs = {"dt": dt, "reference": lambda t: reference if t >= step_time else 0.0,
+              "disturbance": lambda t: load_torque if t >= load_time else 0.0,
+              "disturbance_channel": "plant", "u_limits": controller.u_limits,
+              "noise_std": noise_std, "seed": seed}
+    loop = _pid_loop(*args, **kwargs)
+    if loop is None:                # a non-finite sample: the general loop raises the error
+        loop = simulate_loop(*args, **kwargs)
     t, e = loop.t, loop.r - loop.y
     before = (t >= step_time) & (t < load_time)
     after = t >= load_time
@@ -133,6 +139,81 @@ def speed_loop(pid, load="medium", *, reference=1.0, step_time=1.0, load_torque=
                         settling_time=settling,
                         saturated=_saturated(loop.u, u_limits))
 
+
+
+def _pid_loop(plant, pid, t_final, *, dt, reference, disturbance, disturbance_channel,
+              u_limits, noise_std, seed):
+    """:func:`simulate_loop` of `plant` (inputs u, T_L) and the DiscretePID `pid`, in floats.
+
+    The same run, bit for bit (tests/test_sinewave_studies.py compares every array): the
+    loop's and the PID's operations in the same order on Python floats instead of 1-element
+    arrays, about ten times faster (a Fig. 7 run has 10^4 samples and the page runs dozens).
+    Only the case the speed loop uses: clamping anti-windup, the PID's own limits equal to
+    the loop's, the load torque on the plant's second input. Returns None if a sample is
+    not finite (the caller reruns :func:`simulate_loop`, which raises) or outside that case.
+    """
+    if not (disturbance_channel == "plant" and pid.anti_windup == "clamping"
+            and pid.u_limits == u_limits and np.ndim(pid.u0) == 0):
+        return None
+    lin = LinearPlant(plant)
+    zoh = control.c2d(lin.sys, dt, method="zoh")                 # as LinearPlant.stepper
+    A = np.asarray(zoh.A, dtype=float).tolist()
+    Bu = np.asarray(zoh.B, dtype=float).tolist()
+    C = lin._C[0].tolist()
+    t = np.arange(int(math.floor(t_final / dt + 1e-9)) + 1) * dt   # as simulate_loop
+    n, nx = t.size, len(A)
+    r, d = signal(reference, t), signal(disturbance, t)
+    noise = None
+    if noise_std > 0:
+        noise = np.random.default_rng(seed).normal(0.0, noise_std, (n, 1))[:, 0].tolist()
+    p, h, N, b = pid.parameters, pid.dt, pid.N, pid.b
+    K, Ti, Td = p.K, p.Ti, p.Td
+    on_error = pid.derivative_on == "error"
+    ad = Td / (Td + N * h)                                        # as DiscretePID.__call__
+    bd = K * Td * N / (Td + N * h)
+    ki = K * h / Ti
+    integrate = math.isfinite(Ti)
+    lo, hi = u_limits if u_limits is not None else (-math.inf, math.inf)
+    integral, derivative, previous = float(pid.u0), 0.0, None
+    x = lin.x0.tolist()
+    X, Y, YM, V = np.empty((nx, n)), np.empty(n), np.empty(n), np.empty(n)
+    for k, (rk, dk) in enumerate(zip(r.tolist(), d.tolist(), strict=True)):
+        y = x[0] * C[0]
+        for j in range(1, nx):
+            y = y + x[j] * C[j]
+        ym = y if noise is None else y + noise[k]
+        e = rk - ym
+        proportional = K * (b * rk - ym)
+        sig = e if on_error else -ym
+        if Td > 0 and previous is not None:
+            derivative = ad * derivative + bd * (sig - previous)
+        previous = sig
+        request = proportional + integral + derivative
+        u = lo if request < lo else hi if request > hi else request     # np.clip
+        if not math.isfinite(u):
+            return None
+        if integrate:                              # clamping: conditional integration
+            increment = ki * e
+            if u != request and _sign(increment) == _sign(request - u):
+                increment = 0.0
+            integral = integral + increment
+        X[:, k], Y[k], YM[k], V[k] = x, y, ym, u
+        if k == n - 1:
+            break
+        x_new = []
+        for row, (b0, b1) in zip(A, Bu, strict=True):                 # A x + B (u, T_L)
+            acc = x[0] * row[0]
+            for j in range(1, nx):
+                acc = acc + x[j] * row[j]
+            x_new.append(acc + (u * b0 + dk * b1))
+        x = x_new
+        if not all(map(math.isfinite, x)):
+            return None
+    return LoopResult(t=t, r=r, y=Y, y_measured=YM, v=V, u=V.copy(), d=d, x=X, dt=dt)
+
+
+def _sign(a):
+    return (a > 0) - (a < 0)
 
 
 def _saturated(u, limits):
