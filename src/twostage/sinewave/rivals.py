@@ -30,7 +30,7 @@ from .. import contest as ct
 from ..pid import PIDParameters
 from ._lti import frequency_response_of
 from .design import robust_pid
-from .motor import LOADS, load_level, motor_model
+from .motor import LOADS, MotorParameters, load_level, motor_model
 from .relay import phase_crossover
 from .studies import identification_campaign
 from .verification import _stability_margin, sampled_pid
@@ -159,10 +159,20 @@ def table1_designs():
     return {pm: robust_pid(c.points, c.omega, pm).pid for pm in TABLE1_MARGINS}
 
 
+@functools.lru_cache(maxsize=16)
+def _loads(parameters):
+    """The control channels of the three loads and the medium load's ω_c (cached: a tuner
+    asks for them at every ratio it tries, and the crossover search costs 0.1 s)."""
+    channels = [motor_model(z, parameters=parameters)[0, 0] for z in LOADS]
+    return channels, phase_crossover(motor_model("medium", parameters=parameters)).omega_c
+
+
 def _points(ratio, parameters=None):
-    plants = [motor_model(z, parameters=parameters) for z in LOADS]
-    omega = ratio * phase_crossover(motor_model("medium", parameters=parameters)).omega_c
-    pts = [complex(frequency_response_of(P[0, 0], np.array([omega]))[0]) for P in plants]
+    if parameters is not None and not isinstance(parameters, MotorParameters):
+        raise TypeError(f"parameters must be a MotorParameters, got {type(parameters).__name__}")
+    channels, omega_c = _loads(parameters)
+    omega = ratio * omega_c
+    pts = [complex(frequency_response_of(G, np.array([omega]))[0]) for G in channels]
     return pts, omega
 
 
