@@ -98,6 +98,16 @@ def _motor(load):
     return G, w, frequency_response_of(G, w), nu[0], nt[0], dg
 
 
+@functools.lru_cache(maxsize=64)
+def _sampled_polynomials(K, Ti, Td, N):
+    """Numerator and denominator of :func:`sampled_pid` (read-only), cached by value: an
+    evaluation asks for the same PID on every load, and building C(z) costs 5 ms."""
+    C = sampled_pid(PIDParameters(K, Ti, Td), N=N, dt=SW_DT)
+    nc, dc = np.asarray(C.num[0][0], float), np.asarray(C.den[0][0], float)
+    nc.flags.writeable = dc.flags.writeable = False
+    return nc, dc
+
+
 def load_figures(pid, load="medium", *, N=SW_N):
     """Load IAE, M_s and high-frequency gain of `pid` on the motor at `load` (sampled at
     `SW_DT`, default motor data).
@@ -118,8 +128,7 @@ def load_figures(pid, load="medium", *, N=SW_N):
         return pid.frequency_response(w, N=N) * g
 
     ms = 1.0 / _stability_margin(loop_at, (np.nan, np.nan), None, grid=grid)
-    C = sampled_pid(pid, N=N, dt=SW_DT)
-    nc, dc = np.asarray(C.num[0][0], float), np.asarray(C.den[0][0], float)
+    nc, dc = _sampled_polynomials(pid.K, pid.Ti, pid.Td, N)
     # y / T_L = G_T / (1 + C G_u) = n_T d_C / (d_G d_C + n_u n_C), with e = -y (r = 0)
     num = np.polymul(nt, dc)
     den = np.polyadd(np.polymul(dg, dc), np.polymul(nu, nc))
