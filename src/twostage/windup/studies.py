@@ -176,6 +176,33 @@ class LoopRun:
         return self.r / self.gain - self.d
 
 
+class _TrackedPID(DiscretePID):
+    """DiscretePID whose integral update waits for :meth:`track`, which the loop always calls.
+
+    In a batch some member is saturated at almost every sample, so the update that
+    ``__call__`` makes with the PID's own output was made a second time by ``track`` with
+    the applied control; here it is made once, from the same stored (I_k, e_k, v_k) and the
+    applied control: the same integral, to the bit.
+    """
+
+    _deferred = False
+
+    def __call__(self, r, y):
+        self._deferred = True
+        try:
+            return super().__call__(r, y)
+        finally:
+            self._deferred = False
+
+    def _integrate(self, u):
+        if not self._deferred:
+            super()._integrate(u)
+
+    def track(self, u_applied):
+        self._integrated_with = None            # no update made yet: track() makes it
+        super().track(u_applied)
+
+
 class _Recorder:
     """Wrap a batched DiscretePID and keep its integral state after every sample."""
 
@@ -232,7 +259,7 @@ def _run_batch(D, *, plant, params, anti_windup, dt, u_limits, setpoint, layer, 
         x0 = np.outer(u_rest, plant.steady_state(1.0))
         reference = np.repeat(shifted[:, None], n, axis=1)
     per_member = Tt is not None and np.ndim(Tt) > 0
-    pid = DiscretePID(params, dt=dt, anti_windup=anti_windup, Tt=None if per_member else Tt,
+    pid = _TrackedPID(params, dt=dt, anti_windup=anti_windup, Tt=None if per_member else Tt,
                       u0=u_rest - D[:, 0])
     if per_member:               # one tracking time per member: the update h / Tt (u - v)
         pid.Tt = np.asarray(Tt, dtype=float)      # broadcasts over the batch (sweeps)
@@ -298,8 +325,8 @@ def _fit_layer_models(training, *, plant, model_gain, every, max_order, criterio
     models = []
     for row in slow:
         if order is None:
-            models.append(select_order(row, max_order=max_order, criterion=criterion,
-                                       demean=True).stabilised())
+            models.append(_selected(np.ascontiguousarray(row, dtype=float).tobytes(),
+                                    max_order, criterion))
         else:
             mean = float(np.mean(row))
             a = fit_ar(row - mean, order)
@@ -307,6 +334,17 @@ def _fit_layer_models(training, *, plant, model_gain, every, max_order, criterio
                                   scores=np.full(order, np.nan), sigma2=np.nan,
                                   mean=mean).stabilised())
     return models
+
+
+@functools.lru_cache(maxsize=4096)
+def _selected(data, max_order, criterion):
+    """The stabilised order-selected AR model of one record's layer samples (bytes `data`).
+
+    Cached by value: the studies fit the same training records again (another loop kind,
+    scenario or candidate on the same draws), a fifth of the page's fits.
+    """
+    return select_order(np.frombuffer(data), max_order=max_order, criterion=criterion,
+                        demean=True).stabilised()
 
 
 @functools.lru_cache(maxsize=32)
