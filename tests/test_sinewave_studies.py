@@ -24,7 +24,8 @@ from printed import assert_printed
 from twostage import sinewave
 from twostage.pid import DiscretePID, PIDParameters
 from twostage.simulate import simulate_loop
-from twostage.sinewave import studies
+from twostage.sinewave import identification, studies
+from twostage.sinewave._lti import experiment_plant
 
 
 @pytest.fixture(scope="module")
@@ -152,3 +153,29 @@ def test_speed_loop_fast_path_is_simulate_loop_bit_for_bit(kwargs):
     assert fast.dt == slow.dt
     if u_limits is not None and "b" not in kwargs and pid.K == 12.0:
         assert np.any(np.abs(slow.u) == 10.0)                  # the case really saturates
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", [
+    {"plant": "medium"},                                       # the campaign's sine tests
+    {"plant": "maximum", "noise_std": 0.05, "seed": 3, "disturbance": 0.2},
+    {"plant": "one input", "noise_std": 0.01, "seed": 1, "disturbance": 0.3},
+])
+def test_sine_experiment_fast_path_is_simulate_loop_bit_for_bit(case):
+    # sine_experiment runs its open loop on Python floats (identification._open_loop) for
+    # speed; the defining property is identity with simulate_loop, to the last bit
+    # (np.array_equal, no tolerance), on both disturbance channels, with noise
+    case = dict(case)
+    name = case.pop("plant")
+    G = sinewave.motor_model("medium")[0, 0] if name == "one input" else sinewave.motor_model(name)
+    sys, channel, u_ss = experiment_plant(G, 1.5, case.get("disturbance", 0.0))
+    x0 = np.linalg.solve(np.asarray(sys.A), -np.asarray(sys.B) @ u_ss)
+    args = (sys, lambda r, y: r, 12.0)
+    run = {"dt": 0.01, "reference": lambda t: 1.5 + 2.0 * np.sin(3.0 * t),
+           "disturbance": case.get("disturbance", 0.0), "disturbance_channel": channel,
+           "x0": x0, "noise_std": case.get("noise_std", 0.0), "seed": case.get("seed")}
+    fast, slow = identification._open_loop(*args, **run), simulate_loop(*args, **run)
+    assert channel == ("input" if name == "one input" else "plant")
+    for attr in ("t", "r", "y", "y_measured", "v", "u", "d", "x"):
+        a, b = getattr(fast, attr), getattr(slow, attr)
+        assert a.shape == b.shape and np.array_equal(a, b), attr

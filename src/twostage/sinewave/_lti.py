@@ -6,8 +6,9 @@ import control
 import numpy as np
 
 from .. import _validate as v
+from ..simulate import LinearPlant
 
-__all__ = ["siso", "frequency_response_of", "experiment_plant"]
+__all__ = ["siso", "frequency_response_of", "experiment_plant", "float_plant"]
 
 
 def siso(G):
@@ -33,3 +34,32 @@ def experiment_plant(plant, u, disturbance):
         return sys, "input", np.array([u + v.real(disturbance, "disturbance")])
     raise ValueError(f"plant must have one input or two (control, disturbance), "
                      f"got {sys.ninputs}")
+
+
+def float_plant(sys, dt):
+    """``LinearPlant(sys)`` sampled at `dt` on Python floats: (x0, step, output).
+
+    ``step(x, u)`` (lists of floats) and ``output(x)`` make the operations of
+    :class:`twostage.simulate.LinearPlant`'s batch-exact products in the same order, so a
+    loop written with them repeats :func:`twostage.simulate.simulate_loop` to the bit; on
+    floats a sample costs a tenth of the array version (the chapter's runs have 10^4).
+    """
+    lin = LinearPlant(sys)
+    zoh = control.c2d(lin.sys, dt, method="zoh")                 # as LinearPlant.stepper
+    A = np.asarray(zoh.A, dtype=float).tolist()
+    B = np.asarray(zoh.B, dtype=float).tolist()
+    C = lin._C[0].tolist()
+
+    def dot(row, x):                       # x_0 row_0 + x_1 row_1 + ..., left to right
+        acc = x[0] * row[0]
+        for j in range(1, len(row)):
+            acc = acc + x[j] * row[j]
+        return acc
+
+    def step(x, u):
+        return [dot(a, x) + dot(b, u) for a, b in zip(A, B, strict=True)]
+
+    def output(x):
+        return dot(C, x)
+
+    return lin.x0.tolist(), step, output

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as v
-from ..simulate import LoopResult, simulate_loop
-from ._lti import experiment_plant
+from ..simulate import LoopResult, signal, simulate_loop
+from ._lti import experiment_plant, float_plant
 
 __all__ = ["SineFit", "fit_sine", "SineExperiment", "sine_experiment"]
 
@@ -216,10 +216,43 @@ def sine_experiment(plant, omega, *, amplitude, bias=0.0, disturbance=0.0, dt=0.
     x0 = np.linalg.solve(np.asarray(sys.A), -np.asarray(sys.B) @ u_ss)
     T = 2 * math.pi / omega
     t_final = (settle_periods + fit_periods) * T
-    loop = simulate_loop(sys, lambda r, y: r, t_final, dt=dt,               # u = r: open loop
-                         reference=lambda t: bias + amplitude * math.sin(omega * t),
-                         disturbance=disturbance, disturbance_channel=channel, x0=x0,
-                         noise_std=noise_std, seed=seed)
+    args = (sys, lambda r, y: r, t_final)                                   # u = r: open loop
+    kwargs = {"dt": dt, "reference": lambda t: bias + amplitude * math.sin(omega * t),
+              "disturbance": disturbance, "disturbance_channel": channel, "x0": x0,
+              "noise_std": v.nonnegative(noise_std, "noise_std", what="measurement noise std"),
+              "seed": seed}
+    loop = _open_loop(*args, **kwargs)
+    if loop is None:                  # a non-finite sample: the general loop raises the error
+        loop = simulate_loop(*args, **kwargs)
     fit = fit_sine(loop.t, loop.y_measured, omega, periods=fit_periods)   # >= 2 (checked)
     return SineExperiment(point=fit.phasor / amplitude, omega=omega,             # eq. (21)
                           amplitude=amplitude, fit=fit, loop=loop)
+
+
+def _open_loop(sys, controller, t_final, *, dt, reference, disturbance, disturbance_channel,
+               x0, noise_std, seed):
+    """:func:`simulate_loop` of the open-loop experiment u = r on Python floats.
+
+    The same run, bit for bit (tests/test_sinewave_studies.py compares every array), in a
+    tenth of the time (:func:`._lti.float_plant`). Returns None if a state is not finite.
+    """
+    x, step, output = float_plant(sys, dt)
+    x = np.asarray(x0, dtype=float).tolist()
+    t = np.arange(int(math.floor(t_final / dt + 1e-9)) + 1) * dt   # as simulate_loop
+    n = t.size
+    r, d = signal(reference, t), signal(disturbance, t)
+    noise = None
+    if noise_std > 0:
+        noise = np.random.default_rng(seed).normal(0.0, noise_std, (n, 1))[:, 0].tolist()
+    X, Y, YM = np.empty((len(x), n)), np.empty(n), np.empty(n)
+    on_plant = disturbance_channel == "plant"
+    for k, (rk, dk) in enumerate(zip(r.tolist(), d.tolist(), strict=True)):
+        y = output(x)
+        X[:, k], Y[k] = x, y
+        YM[k] = y if noise is None else y + noise[k]
+        if k == n - 1:
+            break
+        x = step(x, (rk, dk) if on_plant else (rk + dk,))       # the input channel: u + d
+        if not all(map(math.isfinite, x)):
+            return None
+    return LoopResult(t=t, r=r, y=Y, y_measured=YM, v=r.copy(), u=r.copy(), d=d, x=X, dt=dt)

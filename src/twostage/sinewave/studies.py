@@ -11,15 +11,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import control
 import numpy as np
 import pandas as pd
 
 from .. import _validate as v
 from ..metrics import settling_time
 from ..pid import DiscretePID, PIDParameters
-from ..simulate import LinearPlant, LoopResult, signal, simulate_loop
-from ._lti import siso
+from ..simulate import LoopResult, signal, simulate_loop
+from ._lti import float_plant, siso
 from .design import Dispersion, RobustPID, dispersion, pid_from_point, robust_pid
 from .identification import sine_experiment
 from .motor import LOADS, load_level, motor_model, operating_input
@@ -155,13 +154,9 @@ def _pid_loop(plant, pid, t_final, *, dt, reference, disturbance, disturbance_ch
     if not (disturbance_channel == "plant" and pid.anti_windup == "clamping"
             and pid.u_limits == u_limits and np.ndim(pid.u0) == 0):
         return None
-    lin = LinearPlant(plant)
-    zoh = control.c2d(lin.sys, dt, method="zoh")                 # as LinearPlant.stepper
-    A = np.asarray(zoh.A, dtype=float).tolist()
-    Bu = np.asarray(zoh.B, dtype=float).tolist()
-    C = lin._C[0].tolist()
+    x, step, output = float_plant(plant, dt)
     t = np.arange(int(math.floor(t_final / dt + 1e-9)) + 1) * dt   # as simulate_loop
-    n, nx = t.size, len(A)
+    n = t.size
     r, d = signal(reference, t), signal(disturbance, t)
     noise = None
     if noise_std > 0:
@@ -175,12 +170,9 @@ def _pid_loop(plant, pid, t_final, *, dt, reference, disturbance, disturbance_ch
     integrate = math.isfinite(Ti)
     lo, hi = u_limits if u_limits is not None else (-math.inf, math.inf)
     integral, derivative, previous = float(pid.u0), 0.0, None
-    x = lin.x0.tolist()
-    X, Y, YM, V = np.empty((nx, n)), np.empty(n), np.empty(n), np.empty(n)
+    X, Y, YM, V = np.empty((len(x), n)), np.empty(n), np.empty(n), np.empty(n)
     for k, (rk, dk) in enumerate(zip(r.tolist(), d.tolist(), strict=True)):
-        y = x[0] * C[0]
-        for j in range(1, nx):
-            y = y + x[j] * C[j]
+        y = output(x)
         ym = y if noise is None else y + noise[k]
         e = rk - ym
         proportional = K * (b * rk - ym)
@@ -200,13 +192,7 @@ def _pid_loop(plant, pid, t_final, *, dt, reference, disturbance, disturbance_ch
         X[:, k], Y[k], YM[k], V[k] = x, y, ym, u
         if k == n - 1:
             break
-        x_new = []
-        for row, (b0, b1) in zip(A, Bu, strict=True):                 # A x + B (u, T_L)
-            acc = x[0] * row[0]
-            for j in range(1, nx):
-                acc = acc + x[j] * row[j]
-            x_new.append(acc + (u * b0 + dk * b1))
-        x = x_new
+        x = step(x, (u, dk))                                        # A x + B (u, T_L)
         if not all(map(math.isfinite, x)):
             return None
     return LoopResult(t=t, r=r, y=Y, y_measured=YM, v=V, u=V.copy(), d=d, x=X, dt=dt)
