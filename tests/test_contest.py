@@ -396,6 +396,20 @@ def test_the_papers_claim_is_judged_on_its_own_design_and_index():
         ct.Study("toy", "x", out, flips, costs, margin_reason="t", paper_design="nope")
     with pytest.raises(ValueError, match="index"):
         ct.Study("toy", "x", out, flips, costs, margin_reason="t", paper_index="nope")
+    # the price the paper concedes: the same pair judged on the price's index (the toy has
+    # one index, so the price is the claim's verdict itself)
+    priced = ct.Study("toy", "x", out, flips, costs, margin_reason="toy",
+                      paper_rival="near rival", paper_design="far rival",
+                      paper_price_index="error")
+    assert priced.paper_price().median == pytest.approx(2.0)
+    assert (priced.paper_price().two_stage, priced.paper_price().rival) == ("far rival",
+                                                                            "near rival")
+    assert study.paper_price() is None
+    with pytest.raises(ValueError, match="paper_price_index needs a paper_rival"):
+        ct.Study("toy", "x", out, flips, costs, margin_reason="t", paper_price_index="error")
+    with pytest.raises(ValueError, match="index"):
+        ct.Study("toy", "x", out, flips, costs, margin_reason="t", paper_rival="near rival",
+                 paper_price_index="nope")
 
 
 # --------------------------------------------------------------------------- data, cost

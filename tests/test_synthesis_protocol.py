@@ -5,6 +5,8 @@ tasks; in "far" it pays on far tasks and a second, weaker two-stage candidate (r
 ties. The guide must name exactly the rows its statements hold for.
 """
 
+import dataclasses
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
@@ -168,6 +170,20 @@ def test_claims_table_takes_the_chapters_own_paper_verdict(synthesis):
                      "error", margin=10.0)
     syn = sp.synthesize(synthesis.studies, paper={"far": own})
     assert syn.claims_table().loc["far", "against the paper's rival"].startswith("ties")
+
+
+def test_claims_table_judges_the_price_the_paper_concedes(synthesis):
+    studies = [dataclasses.replace(s, paper_claim="x", paper_rival="near rival",
+                                   paper_price_index="error") if s.chapter == "far" else s
+               for s in synthesis.studies]
+    study = next(s for s in studies if s.chapter == "far")
+    text = sp.synthesize(studies).claims_table().loc["far", "against the paper's rival"]
+    claim, price = text.split("; its price: ")
+    assert claim == sp._claim_text(study.paper_verdict())
+    assert price == sp._claim_text(study.paper_price())
+    # without a conceded price the column holds the claim's verdict alone
+    plain = sp.synthesize(synthesis.studies).claims_table()
+    assert not plain["against the paper's rival"].str.contains("its price").any()
 
 
 def test_number_text_prints_relative_gains_in_per_cent():

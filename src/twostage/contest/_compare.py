@@ -309,6 +309,10 @@ class Study:
     paper_index : str
         The index the paper's claim is about, where it is not the verdict's; "" for the
         verdict's index.
+    paper_price_index : str
+        An index on which the paper concedes a price for its design ("at the price of a
+        higher mean-square error"), judged like the claim (:meth:`paper_price`); "" if
+        the paper concedes none.
     """
 
     chapter: str
@@ -322,6 +326,7 @@ class Study:
     paper_rival: str = ""
     paper_design: str = ""
     paper_index: str = ""
+    paper_price_index: str = ""
 
     def __post_init__(self):
         if not isinstance(self.outcome, Outcome):
@@ -336,8 +341,12 @@ class Study:
             if name and name not in self.outcome.scores:
                 raise ValueError(f"{field} must name a candidate of the comparison, got "
                                  f"{name!r}")
-        if self.paper_index:
-            self.outcome.comparison.problem.index(self.paper_index)   # raises if unknown
+        for field in ("paper_index", "paper_price_index"):
+            if getattr(self, field):                                 # raises if unknown
+                self.outcome.comparison.problem.index(getattr(self, field))
+        if self.paper_price_index and not self.paper_rival:
+            raise ValueError("paper_price_index needs a paper_rival to be judged against, "
+                             f"got paper_price_index={self.paper_price_index!r} and no rival")
 
     def paper_verdict(self):
         """The paper's claim judged as the paper states it: :attr:`paper_design` (default
@@ -347,8 +356,19 @@ class Study:
         if not self.paper_rival:
             return None
         out = self.outcome
+        return self._paper_pair(self.paper_index or out.verdict.index)
+
+    def paper_price(self):
+        """The price the paper concedes, judged like :meth:`paper_verdict` on
+        :attr:`paper_price_index`: "loses" confirms the paper's price, "pays" or "ties"
+        means its design pays none there; None if the paper concedes no price."""
+        if not self.paper_price_index:
+            return None
+        return self._paper_pair(self.paper_price_index)
+
+    def _paper_pair(self, index):
+        out = self.outcome
         design = self.paper_design or out.two_stage
-        index = self.paper_index or out.verdict.index
         comp = out.comparison
         return verdict(out.scores[design], out.scores[self.paper_rival], index,
                        margin=comp.margin, relative=comp.relative)

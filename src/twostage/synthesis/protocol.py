@@ -446,6 +446,8 @@ class Synthesis:
                 paper = _claim_text(s.paper_verdict())
             else:
                 paper = "the paper's rival is not a candidate"
+            if s.paper_price() is not None:     # the price the paper concedes, judged alike
+                paper += f"; its price: {_claim_text(s.paper_price())}"
             recs.append({"chapter": chapter_label(s.chapter),
                          "the paper's claim": s.paper_claim,
                          "against the paper's rival": paper,

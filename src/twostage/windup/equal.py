@@ -419,7 +419,8 @@ def _study():
                                    "family-mean MSE",
                      bound="",
                      paper_claim=PAPER_CLAIM, paper_rival="PID + anti-windup",
-                     paper_design=PAPER_DESIGN, paper_index="|mean error|")
+                     paper_design=PAPER_DESIGN, paper_index="|mean error|",
+                     paper_price_index="MSE")
     return study
 
 
