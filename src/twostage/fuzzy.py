@@ -94,6 +94,8 @@ class Membership:
 
         NaN entries give NaN.
         """
+        if isinstance(z, float) and z == z:   # one number (a supervisor's every sample)
+            return self._one(float(z))
         z = np.asarray(z, dtype=float)
         a, b, c, d = self.corners
         # mu = clip(min(rise, fall), 0, 1): rise = (z - a)/(b - a) on the edge a -> b,
@@ -115,6 +117,21 @@ class Membership:
         if not ((a > -math.inf and a != b) or (d < math.inf and c != d)):
             mu = np.where(np.isnan(z), np.nan, mu)         # none does: restore NaN
         return float(mu) if mu.ndim == 0 else mu
+
+    def _one(self, z):
+        """:meth:`__call__` of one float z that is not NaN, in Python floats: the same values.
+
+        The same edges; ``x if x < y else y`` is np.minimum's choice and ``lo if x < lo else
+        hi if x > hi else x`` np.clip's (signed zeros included); NaN never reaches here.
+        """
+        a, b, c, d = self.corners
+        mu = math.inf
+        if a > -math.inf:
+            mu = (math.inf if z >= a else -math.inf) if a == b else (z - a) / (b - a)
+        if d < math.inf:
+            fall = (math.inf if z <= d else -math.inf) if c == d else (d - z) / (d - c)
+            mu = fall if a == -math.inf else mu if mu < fall else fall
+        return 0.0 if mu < 0.0 else 1.0 if mu > 1.0 else mu
 
     @property
     def centre(self):

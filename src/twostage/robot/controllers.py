@@ -71,15 +71,29 @@ class ApproachController:
         self.exposure_weight = v.nonnegative(exposure_weight, "exposure_weight")
         self.gain = v.positive(gain, "gain", what="1/s")
         self._s = np.linspace(0.0, 1.0, self.quadrature)
+        # entry_point's constant arrays, made once (it runs at every sample): the candidate
+        # offsets, the legs' p_y profile and the trapezoid rule's steps (np.trapezoid's d)
+        self._offsets = np.linspace(2.0, self.horizon, self.candidates)
+        self._fall = (1.0 - self._s)[None, :]
+        self._ds = np.diff(self._s)[None, :]
+        self._increasing = bool(np.all(np.diff(self._offsets) >= 0))
 
     def entry_point(self, px, py):
         """Best entry point x_e on the route for a robot at (px, py)."""
-        xe = px + np.linspace(2.0, self.horizon, self.candidates)
-        xe = np.minimum(xe, self.params.goal)
-        lx = px + np.outer(xe - px, self._s)                   # (M, K) leg samples
-        ly = py * (1.0 - self._s)[None, :]
+        xe = np.minimum(px + self._offsets, self.params.goal)
+        if self._increasing:
+            # the legs past the first to x_e = goal repeat it exactly, and np.argmin takes
+            # the first of equal costs: those legs cannot change the choice, skip them
+            xe = xe[:int(np.searchsorted(xe, self.params.goal)) + 1]
+        lx = px + (xe - px)[:, None] * self._s[None, :]       # (M, K) leg samples
+        ly = py * self._fall                                    # (1, K): p_y along every leg
         length = np.hypot(xe - px, py)
-        exposure = np.trapezoid(self.field(lx, ly), self._s, axis=1) * length
+        if isinstance(self.field, ContaminationField):
+            c = self.field.on_grid(lx, ly)                      # the same values, faster
+        else:
+            c = self.field(lx, ly)
+        # np.trapezoid(c, self._s, axis=1), written out with its own operations
+        exposure = (self._ds * (c[:, 1:] + c[:, :-1]) / 2.0).sum(axis=1) * length
         cost = length + self.params.goal - xe + self.exposure_weight * exposure
         return float(xe[int(np.argmin(cost))])
 
@@ -105,9 +119,12 @@ class RouteFollower:
 
     def __call__(self, r, y):
         """Turn rate for one output y = (p_x, p_y, ψ), or a batch y of shape (B, 3)."""
+        m = self.params.max_turn_rate
+        if isinstance(y, tuple):          # one sample as floats: np.clip's values, no arrays
+            w = -self.k_y * y[1] - self.k_psi * _wrap(y[2])
+            return float(-m if w < -m else m if w > m else w)
         y = np.asarray(y, dtype=float)
         w = -self.k_y * y[..., 1] - self.k_psi * _wrap(y[..., 2])
-        m = self.params.max_turn_rate
         w = np.clip(w, -m, m)
         return float(w) if w.ndim == 0 else w
 

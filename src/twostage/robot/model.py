@@ -22,8 +22,8 @@ import numpy as np
 from .. import _validate as v
 from ..simulate import NonlinearPlant
 
-__all__ = ["RobotParameters", "ContaminationField", "robot_plant", "route_distance", "START",
-           "T_FINAL"]
+__all__ = ["RobotParameters", "ContaminationField", "robot_plant", "unicycle_step",
+           "route_distance", "START", "T_FINAL", "SUBSTEPS"]
 
 #: The chapter's start (p_x, p_y, ψ) (m, m, rad): 16 m off the route, facing along it.
 START = (4.0, 16.0, 0.0)
@@ -86,6 +86,46 @@ class ContaminationField:
         d2 = (px - self.centers[:, 0]) ** 2 + (py - self.centers[:, 1]) ** 2
         return np.sum(self.amplitudes * np.exp(-d2 / (2 * self.spreads ** 2)), axis=-1)
 
+    def on_grid(self, px, py):
+        """c at the points (px, py) broadcast to one grid: :meth:`__call__`'s values.
+
+        The planner's fast path (it evaluates a grid of legs at every call): each plume is
+        computed on the grid and the plumes are added in order, without the (..., m) stack.
+        The element-wise operations are :meth:`__call__`'s, and numpy's sum over a last
+        axis shorter than 8 adds in order too, so the values are the same to the bit; with
+        8 plumes or more (pairwise summation) this is :meth:`__call__` itself.
+
+        Examples
+        --------
+        >>> f = ContaminationField()
+        >>> px, py = np.linspace(0, 30, 6)[:, None], np.linspace(-5, 15, 4)[None, :]
+        >>> bool(np.array_equal(f.on_grid(px, py), f(px, py)))
+        True
+        """
+        px, py = np.asarray(px, dtype=float), np.asarray(py, dtype=float)
+        m = self.amplitudes.shape[0]
+        if not 1 <= m < 8:
+            return self(px, py)
+        px = np.broadcast_to(px, np.broadcast_shapes(px.shape, py.shape))
+        neg_den = -(2 * self.spreads ** 2)     # -d2 / den is d2 / -den, to the bit
+        total = None
+        for j in range(m):                     # in place: no temporary arrays of the grid
+            d2 = np.subtract(px, self.centers[j, 0])
+            np.multiply(d2, d2, out=d2)        # ** 2
+            np.add(d2, np.square(py - self.centers[j, 1]), out=d2)
+            np.divide(d2, neg_den[j], out=d2)
+            np.exp(d2, out=d2)
+            np.multiply(d2, self.amplitudes[j], out=d2)
+            if total is None:
+                total = d2
+            else:
+                np.add(total, d2, out=total)
+        return total
+
+
+
+#: RK4 sub-intervals per sampling period of :func:`robot_plant` (and :func:`unicycle_step`).
+SUBSTEPS = 2
 
 
 def robot_plant(params=None, *, x0=START):
@@ -100,7 +140,46 @@ def robot_plant(params=None, *, x0=START):
         return np.stack([V * np.cos(psi), V * np.sin(psi), u[..., 0]], axis=-1)
 
     return NonlinearPlant(rhs=rhs, output=lambda x: x.copy(), x0=np.asarray(x0, dtype=float),
-                          substeps=2)
+                          substeps=SUBSTEPS)
+
+
+def unicycle_step(params=None):
+    """``step(px, py, psi, u) -> (px, py, psi)``: one sampling period of :func:`robot_plant`.
+
+    The fast path of the chapter's loops (a run is thousands of steps of a 3-state
+    model): the very operations of :meth:`~twostage.simulate.NonlinearPlant.stepper` (RK4,
+    :data:`SUBSTEPS` sub-intervals, u held) on Python floats instead of (3,) arrays, in
+    the same order, so the states are the same to the bit (numpy's float64 +, * and cos,
+    sin on one value are IEEE double's and libm's, as Python's are).
+
+    Examples
+    --------
+    >>> p = RobotParameters()
+    >>> x = np.array(START)
+    >>> a = robot_plant(p).stepper(p.dt)(x, np.array([0.3]))
+    >>> unicycle_step(p)(*START, 0.3) == tuple(a.tolist())
+    True
+    """
+    p = params or RobotParameters()
+    V, n = p.speed, SUBSTEPS
+    h = p.dt / n
+    half, sixth = 0.5 * h, h / 6.0
+    cos, sin = math.cos, math.sin
+
+    def step(px, py, psi, u):
+        for _ in range(n):                 # simulate._rk4 with robot_plant's rhs, per state
+            a1, b1 = V * cos(psi), V * sin(psi)
+            psi2 = psi + half * u
+            a2, b2 = V * cos(psi2), V * sin(psi2)
+            a3, b3 = a2, b2                # stage 3's ψ is stage 2's: psi + (h/2) u again
+            psi4 = psi + h * u
+            a4, b4 = V * cos(psi4), V * sin(psi4)
+            px = px + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            py = py + sixth * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+            psi = psi + sixth * (u + 2.0 * u + 2.0 * u + u)
+        return px, py, psi
+
+    return step
 
 
 

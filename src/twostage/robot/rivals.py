@@ -49,7 +49,7 @@ from .controllers import (
     RouteFollower,
     make_supervisor,
 )
-from .model import START, ContaminationField, RobotParameters, _wrap, robot_plant
+from .model import START, ContaminationField, RobotParameters, _wrap, unicycle_step
 
 __all__ = [
     "RobotTask", "RobotDesign", "TaskRun", "ReplanningPlanner", "run_task", "TASKS",
@@ -221,29 +221,30 @@ def _run_task(design, task):
     params = RobotParameters(goal=float(task.goal))
     field = ContaminationField()
     ctrl, planner = _controller(design, field, params)
-    plant = robot_plant(params, x0=(task.px, task.py, task.psi))
-    step = plant.stepper(params.dt)
+    # robot_plant's loop on Python floats (unicycle_step: the same RK4 to the bit); the
+    # controllers get y = (p_x, p_y, ψ) as a tuple of floats, not a (3,) array
+    step = unicycle_step(params)
     w = params.max_turn_rate
     t_cap = 1.25 * (abs(task.goal - task.px) + abs(task.py)) / params.speed + 8.0
     n_max = int(math.floor(t_cap / params.dt)) + 1
-    x = plant.x0.copy()
-    path = np.empty((n_max, 2))
+    y = (float(task.px), float(task.py), float(task.psi))
+    path = []
     arrived = False
-    for k in range(n_max):
-        y = plant.output(x)
-        path[k] = y[:2]
+    for _ in range(n_max):
+        path.append(y[:2])
         u = min(max(float(ctrl(0.0, y)), -w), w)
         if y[0] >= params.goal:
             arrived = True
             break
-        x = step(x, np.array([u]))
-    samples = k + 1
+        y = step(*y, u)
+    samples = len(path)
+    path = np.array(path, dtype=float)
     follow = 0
     if design.kind in ("1a", "1b"):
         follow = int(ctrl.evaluations[1])
     planner_ev = 0 if planner is None else planner.evaluations
     calls = 0 if planner is None else planner.calls
-    if not arrived or abs(path[k, 1]) >= 0.5:
+    if not arrived or abs(path[-1, 1]) >= 0.5:
         return TaskRun(math.inf, math.inf, planner_ev, follow, samples, calls)
     t = params.dt * np.arange(samples)
     exposure = float(np.trapezoid(field(path[:samples, 0], path[:samples, 1]), t))

@@ -163,7 +163,12 @@ class FuzzyBlend:
     def __call__(self, *args):
         z = self.feature(*args)
         if self.rule_base is None:
-            mu = np.stack([np.asarray(m(z), dtype=float) for m in self.memberships])
+            mu = [m(z) for m in self.memberships]
+            if isinstance(z, float) and len(mu) < 8 and all(type(x) is float for x in mu):
+                fast = self._one(mu)
+                if fast is not None:
+                    return fast
+            mu = np.stack([np.asarray(x, dtype=float) for x in mu])
         else:
             mu = self._rule_weights(z)
         if self.normalize:
@@ -174,6 +179,24 @@ class FuzzyBlend:
                                  "must cover the feature's whole range")
             mu = mu / total
         return np.clip(mu, 0.0, 1.0)
+
+    def _one(self, mu):
+        """The weights from the memberships `mu` (floats) of one sample, or None.
+
+        The supervisor runs at every sample: this is the array path's arithmetic on Python
+        floats, the same values without the arrays. numpy sums fewer than 8 weights in
+        order, ``((mu[0] + mu[1]) + mu[2]) + ...``, written out so; the division and
+        np.clip as numpy does them. None (the array path, and its error) when the sum is
+        not positive.
+        """
+        if self.normalize:
+            total = mu[0]
+            for x in mu[1:]:
+                total += x
+            if not total > 0:
+                return None
+            mu = [x / total for x in mu]
+        return np.array([0.0 if x < 0.0 else 1.0 if x > 1.0 else x for x in mu])
 
     def _rule_weights(self, z):
         rb = self.rule_base
