@@ -142,6 +142,10 @@ class ReplanningPlanner:
     params : RobotParameters
     every : int
         N, calls between replans (>= 1).
+    entry_point : callable, optional
+        ``(px, py) -> x_e`` standing in for the planner's own
+        :meth:`~twostage.robot.ApproachController.entry_point` (the same function, cached:
+        :func:`run_task` passes one); it is still counted in :attr:`evaluations`.
 
     Examples
     --------
@@ -151,9 +155,13 @@ class ReplanningPlanner:
     (3, 7)
     """
 
-    def __init__(self, field, params=None, *, every=1):
+    def __init__(self, field, params=None, *, every=1, entry_point=None):
         self.planner = ApproachController(field, params)
         self.every = v.integer(every, "every", minimum=1)
+        if entry_point is not None and not callable(entry_point):
+            raise TypeError(f"entry_point must be callable (px, py) -> x_e, "
+                            f"got {type(entry_point).__name__}")
+        self._plan = self.planner.entry_point if entry_point is None else entry_point
         self.reset()
 
     def reset(self):
@@ -165,17 +173,17 @@ class ReplanningPlanner:
     def __call__(self, r, y):
         px, py, psi = y
         if self.calls % self.every == 0:
-            self._entry = self.planner.entry_point(px, py)
+            self._entry = self._plan(px, py)
             self.evaluations += 1
         self.calls += 1
         desired = math.atan2(-py, self._entry - px)
         return self.planner.gain * _wrap(desired - psi)
 
 
-def _controller(design, field, params):
+def _controller(design, field, params, entry_point=None):
     if design.kind == "direct":
         return DirectController(params, gain=design.gain), None
-    planner = ReplanningPlanner(field, params, every=design.every)
+    planner = ReplanningPlanner(field, params, every=design.every, entry_point=entry_point)
     if design.kind == "planner":
         return planner, planner
     structure = GatedStructure if design.kind == "1b" else ParallelStructure
@@ -216,11 +224,29 @@ def run_task(design, task):
     return _run_task(design, task)
 
 
+@functools.cache
+def _chapter_planner(goal):
+    return ApproachController(ContaminationField(), RobotParameters(goal=goal))
+
+
+@functools.lru_cache(maxsize=1 << 17)
+def _chapter_entry_point(goal, px, py):
+    """The entry point of every run's planner (default field and parameters, this goal).
+
+    Cached, since it is a pure function met again with the same arguments: runs from one
+    start retrace the same states to the bit for a while (a 1b design drives as the planner
+    does until its blending zone, the tuner tries many zones on the same tasks).
+    """
+    return _chapter_planner(goal).entry_point(px, py)
+
+
 @functools.lru_cache(maxsize=4096)
-def _run_task(design, task):
+def _run_task(design, task, *, cached=True):
+    # cached=False: every planner evaluation computed (measured_costs times the real work)
     params = RobotParameters(goal=float(task.goal))
     field = ContaminationField()
-    ctrl, planner = _controller(design, field, params)
+    entry = functools.partial(_chapter_entry_point, params.goal) if cached else None
+    ctrl, planner = _controller(design, field, params, entry)
     # robot_plant's loop on Python floats (unicycle_step: the same RK4 to the bit); the
     # controllers get y = (p_x, p_y, ψ) as a tuple of floats, not a (3,) array
     step = unicycle_step(params)
@@ -567,8 +593,9 @@ def measured_costs(study, *, task=None, repeats=3):
     for cand in out.comparison.candidates:
         design = cand.make(out.params[cand.name])
         samples = run_task(design, task).samples
-        seconds[cand.name] = ct.time_per_call(_run_task.__wrapped__, design, task,
-                                              repeats=repeats, number=1) / samples
+        uncached = functools.partial(_run_task.__wrapped__, cached=False)
+        seconds[cand.name] = ct.time_per_call(uncached, design, task, repeats=repeats,
+                                              number=1) / samples
     return costs(out, seconds=seconds)
 
 

@@ -91,6 +91,10 @@ class CrispSwitch:
 
     def __call__(self, *args):
         self._band = self.band(self.feature(*args))
+        if isinstance(self._band, int):           # one sample: the same 0/1 row, directly
+            o = np.zeros(self.n)
+            o[self.order[self._band]] = 1.0
+            return o
         index = np.asarray(self.order)[self._band]
         return (np.arange(self.n).reshape((-1,) + (1,) * np.ndim(index)) == index).astype(float)
 

@@ -87,6 +87,10 @@ class _Structure:
             o = o.reshape(-1)
             if o.size != self.n:
                 raise ValueError(f"supervisor returned {o.size} weights for {self.n} controllers")
+            # one sample, a few weights: checked in Python floats, cheaper than np.all's call
+            if not all(0.0 <= x <= 1.0 for x in o.tolist()):
+                raise ValueError(f"supervisor weights must lie in [0, 1], got {o!r}")
+            return o
         elif o.ndim != 2 or o.shape[0] != self.n:
             raise ValueError(f"supervisor returned weights of shape {o.shape}: expected "
                              f"({self.n},) or ({self.n}, B) for {self.n} controllers")
@@ -238,12 +242,12 @@ class GatedStructure(_Structure):
             return self._call_batch(o, args)
         u = 0.0
         row = []
-        for i in range(self.n):
-            if o[i] == 0.0:                       # switched off: no computation at all
+        for i, oi in enumerate(o.tolist()):      # floats: o's values, cheaper to index
+            if oi == 0.0:                         # switched off: no computation at all
                 row.append(math.nan)
                 continue
             ui = self._evaluate(i, args)
-            u = u + o[i] * ui
+            u = u + oi * ui
             row.append(ui)
         self._weights.append(o)
         self._outputs.append(np.array(row, dtype=float))
