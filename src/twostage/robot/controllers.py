@@ -85,15 +85,19 @@ class ApproachController:
             # the legs past the first to x_e = goal repeat it exactly, and np.argmin takes
             # the first of equal costs: those legs cannot change the choice, skip them
             xe = xe[:int(np.searchsorted(xe, self.params.goal)) + 1]
-        lx = px + (xe - px)[:, None] * self._s[None, :]       # (M, K) leg samples
+        lx = np.multiply((xe - px)[:, None], self._s[None, :])
+        np.add(px, lx, out=lx)                                  # (M, K) leg samples
         ly = py * self._fall                                    # (1, K): p_y along every leg
         length = np.hypot(xe - px, py)
         if isinstance(self.field, ContaminationField):
             c = self.field.on_grid(lx, ly)                      # the same values, faster
         else:
             c = self.field(lx, ly)
-        # np.trapezoid(c, self._s, axis=1), written out with its own operations
-        exposure = (self._ds * (c[:, 1:] + c[:, :-1]) / 2.0).sum(axis=1) * length
+        # np.trapezoid(c, self._s, axis=1), written out with its own operations in place
+        mid = np.add(c[:, 1:], c[:, :-1])
+        np.multiply(self._ds, mid, out=mid)
+        np.divide(mid, 2.0, out=mid)
+        exposure = mid.sum(axis=1) * length
         cost = length + self.params.goal - xe + self.exposure_weight * exposure
         return float(xe[int(np.argmin(cost))])
 

@@ -89,11 +89,11 @@ class ContaminationField:
     def on_grid(self, px, py):
         """c at the points (px, py) broadcast to one grid: :meth:`__call__`'s values.
 
-        The planner's fast path (it evaluates a grid of legs at every call): each plume is
-        computed on the grid and the plumes are added in order, without the (..., m) stack.
-        The element-wise operations are :meth:`__call__`'s, and numpy's sum over a last
-        axis shorter than 8 adds in order too, so the values are the same to the bit; with
-        8 plumes or more (pairwise summation) this is :meth:`__call__` itself.
+        The planner's fast path (it evaluates a grid of legs at every call): the plumes are
+        computed in place on an (m, ...) stack and added one after the other. The
+        element-wise operations are :meth:`__call__`'s, and numpy's sum over a last axis
+        shorter than 8 adds in order too, so the values are the same to the bit; with 8
+        plumes or more (pairwise summation) this is :meth:`__call__` itself.
 
         Examples
         --------
@@ -106,20 +106,20 @@ class ContaminationField:
         m = self.amplitudes.shape[0]
         if not 1 <= m < 8:
             return self(px, py)
-        px = np.broadcast_to(px, np.broadcast_shapes(px.shape, py.shape))
-        neg_den = -(2 * self.spreads ** 2)     # -d2 / den is d2 / -den, to the bit
-        total = None
-        for j in range(m):                     # in place: no temporary arrays of the grid
-            d2 = np.subtract(px, self.centers[j, 0])
-            np.multiply(d2, d2, out=d2)        # ** 2
-            np.add(d2, np.square(py - self.centers[j, 1]), out=d2)
-            np.divide(d2, neg_den[j], out=d2)
-            np.exp(d2, out=d2)
-            np.multiply(d2, self.amplitudes[j], out=d2)
-            if total is None:
-                total = d2
-            else:
-                np.add(total, d2, out=total)
+        shape = np.broadcast(px, py).shape
+        if px.shape != shape:
+            px = np.broadcast_to(px, shape)
+        col = (m,) + (1,) * len(shape)                   # plume constants against the grid
+        # every plume at once, in place: (m, *grid) without temporaries
+        d2 = np.subtract(px, self.centers[:, 0].reshape(col))
+        np.multiply(d2, d2, out=d2)                      # ** 2
+        np.add(d2, np.square(py - self.centers[:, 1].reshape(col)), out=d2)
+        np.divide(d2, -(2 * self.spreads ** 2).reshape(col), out=d2)  # -d2/den is d2/-den
+        np.exp(d2, out=d2)
+        np.multiply(d2, self.amplitudes.reshape(col), out=d2)
+        total = d2[0].copy()
+        for term in d2[1:]:                              # in order, as numpy's short sum
+            np.add(total, term, out=total)
         return total
 
 
