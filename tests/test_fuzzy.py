@@ -121,6 +121,21 @@ def test_memberships_are_vectorised_and_propagate_nan(mu):
     assert mu([]).shape == (0,)
 
 
+@pytest.mark.parametrize("mu", [triangle(0, 1, 2), trapezoid(0, 0, 1, 3), left_shoulder(0, 1),
+                                right_shoulder(0, 1), trapezoid(0, 0, 1, 1), triangle(-1, 0, 0),
+                                Membership("trapezoid", (-math.inf, -math.inf, math.inf,
+                                                         math.inf))])
+def test_one_float_gives_the_array_paths_value_to_the_bit(mu):
+    # a float takes a faster path (supervisors call a membership at every sample): the
+    # defining property is the array path's value, sign of zero included (bytes equal)
+    z = [-0.0, 0.0, 1.0, 2.0, 3.0, -1.0, 0.5, 1e-300, -5e-324, math.inf, -math.inf, 1e308]
+    z += np.random.default_rng(2).uniform(-2, 4, 200).tolist()
+    for x in z:
+        one, ref = mu(x), mu(np.asarray(x))
+        assert type(one) is float and type(mu(np.float64(x))) is float
+        assert np.float64(one).tobytes() == np.float64(ref).tobytes(), x
+
+
 @pytest.mark.parametrize("make, args, match", [
     (triangle, (5, 3, 10), "triangle needs a <= b <= c: b must be >= a"),
     (triangle, (0, 5, 4), "triangle needs a <= b <= c: c must be >= b"),

@@ -196,3 +196,57 @@ def test_set_up_constants_are_defined_once():
     sup = make_supervisor()
     assert sup(0.0, (0, robot.NEAR, 0)).tolist() == [0.0, 1.0]
     assert sup(0.0, (0, robot.FAR, 0)).tolist() == [1.0, 0.0]
+
+
+# --------------------------------------------------------------------------- fast paths
+# The chapter's loops take faster paths than the general code (speed, issue of CI time);
+# the defining property of each is that it gives the general code's floats to the bit.
+
+
+def test_unicycle_step_is_the_simulators_rk4_to_the_bit():
+    p = RobotParameters()
+    general = robot.robot_plant(p).stepper(p.dt)          # simulate._rk4 on (3,) arrays
+    fast = robot.unicycle_step(p)
+    rng = np.random.default_rng(0)
+    for x, u in zip(rng.uniform(-50, 50, (300, 3)), rng.uniform(-0.5, 0.5, 300), strict=True):
+        # exact equality: the same IEEE operations in the same order (no tolerance)
+        assert fast(*x.tolist(), float(u)) == tuple(general(x, np.array([u])).tolist())
+
+
+@pytest.mark.parametrize("plumes", [1, 4, 7, 9])
+def test_field_on_a_grid_is_the_field_to_the_bit(plumes):
+    rng = np.random.default_rng(plumes)
+    f = ContaminationField(centers=rng.uniform(-20, 30, (plumes, 2)),
+                           amplitudes=rng.uniform(0.1, 2, plumes),
+                           spreads=rng.uniform(1, 5, plumes))
+    px, py = rng.uniform(-10, 50, (60, 40)), rng.uniform(-20, 20, (1, 40))
+    # 9 plumes: numpy's pairwise sum, on_grid falls back to the field itself; exact either way
+    assert np.array_equal(f.on_grid(px, py), f(px, py))
+    assert np.array_equal(f.on_grid(3.0, py), f(3.0, py))
+
+
+def _entry_point_by_definition(a, px, py):
+    # the planner as first written: every candidate leg, np.outer and np.trapezoid
+    xe = np.minimum(px + np.linspace(2.0, a.horizon, a.candidates), a.params.goal)
+    lx = px + np.outer(xe - px, a._s)
+    ly = py * (1.0 - a._s)[None, :]
+    length = np.hypot(xe - px, py)
+    exposure = np.trapezoid(a.field(lx, ly), a._s, axis=1) * length
+    cost = length + a.params.goal - xe + a.exposure_weight * exposure
+    return float(xe[int(np.argmin(cost))])
+
+
+@pytest.mark.parametrize("horizon", [30.0, 1.5])     # 1.5 m: offsets decrease, no skipping
+def test_planner_entry_point_is_its_definition(horizon):
+    a = robot.ApproachController(ContaminationField(), RobotParameters(), horizon=horizon)
+    rng = np.random.default_rng(1)
+    for px, py in zip(rng.uniform(-5, 45, 40), rng.uniform(-20, 20, 40), strict=True):
+        # exact: the skipped legs past the first clipped one repeat it (argmin's first)
+        assert a.entry_point(px, py) == _entry_point_by_definition(a, px, py)
+
+
+def test_follower_on_a_tuple_is_the_array_path():
+    f = robot.RouteFollower(RobotParameters())
+    rng = np.random.default_rng(2)
+    for y in rng.uniform(-20, 20, (200, 3)):
+        assert f(0.0, tuple(y.tolist())) == f(0.0, y)            # exact: same operations

@@ -89,6 +89,24 @@ def test_bad_input_is_named():
         run_task(RobotDesign("teleport"), CHAPTER)
     with pytest.raises(ValueError, match="exposure_tolerance"):
         rivals.problem(exposure_tolerance=-0.1)
+    with pytest.raises(TypeError, match="entry_point must be callable"):
+        rivals.ReplanningPlanner(rivals.ContaminationField(), entry_point=30.0)
+
+
+@pytest.mark.parametrize("design", [RobotDesign("1b"), RobotDesign("planner", every=3)])
+def test_the_cached_planner_changes_no_result(design):
+    # run_task caches the planner's entry point (a pure function of the state): a run with
+    # every evaluation computed afresh is the same run, to the bit and in every count
+    for goal in (25.0, 50.0):                        # the cache tells the goals apart
+        task = RobotTask(2.0, 10.0, -math.pi / 4, goal)
+        a = rivals._run_task.__wrapped__(design, task)
+        b = rivals._run_task.__wrapped__(design, task, cached=False)
+        assert vars(a) == vars(b)
+    held = rivals.ReplanningPlanner(rivals.ContaminationField(), every=2,
+                                    entry_point=lambda px, py: 30.0)
+    steer = held.planner.gain * rivals._wrap(math.atan2(-1.0, 30.0))   # the heading law
+    assert [held(0.0, (0.0, 1.0, 0.0)) for _ in range(3)] == [steer] * 3
+    assert (held.calls, held.evaluations) == (3, 2)      # a stand-in is counted the same
 
 
 def test_failure_is_infinite_everywhere():

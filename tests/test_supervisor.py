@@ -373,6 +373,24 @@ def test_batched_weights_equal_scalar_weights(make):
     np.testing.assert_allclose(o, scalar, rtol=1e-15, atol=0)
 
 
+@pytest.mark.parametrize("memberships, normalize", [
+    ([ramp_down(1.0, 2.0), ramp_up(1.0, 2.0)], True),
+    ([fuzzy.triangle(k - 1.5, k, k + 1.5) for k in range(6)] + [ramp_up(4.0, 5.0)], True),
+    ([trapezoid(-1, 0, 1, 2), ramp_up(1, 2)], False),
+])
+def test_one_float_weighs_as_the_array_path_to_the_bit(memberships, normalize):
+    # a float feature takes a faster path (the supervisor runs at every sample): its defining
+    # property is the weights of the array path (a 0-d feature), every bit and the dtype
+    fast = FuzzyBlend(lambda z: z, memberships, normalize=normalize)
+    ref = FuzzyBlend(lambda z: np.asarray(z), memberships, normalize=normalize)
+    for z in np.random.default_rng(3).uniform(-0.5, 6.5, 300).tolist() + [0.0, 1.0, 2.0]:
+        o = fast(z)
+        assert o.dtype == float and o.tobytes() == ref(z).tobytes(), z
+    sw = CrispSwitch(abs, [1.0, 2.5], order=(2, 0, 1))
+    for z in (-3.0, -1.0, 0.0, 0.5, 1.0, 2.5, 7.0):      # against a batch of one member
+        assert sw(z).tobytes() == np.ascontiguousarray(sw(np.array([z]))[:, 0]).tobytes()
+
+
 def test_fuzzy_blend_batch_reports_the_uncovered_member():
     with pytest.raises(ValueError, match=r"no membership is active .*\(member 2\)"):
         FuzzyBlend(lambda z: z, [ramp_down(0, 1)])(np.array([0.0, 0.5, 5.0]))

@@ -47,6 +47,7 @@ from .model import (
     RobotParameters,
     robot_plant,
     route_distance,
+    unicycle_step,
 )
 from .rivals import equal_terms
 from .studies import (
@@ -60,8 +61,8 @@ from .studies import (
 
 __all__ = [
     "RobotParameters", "ContaminationField", "ApproachController", "RouteFollower",
-    "robot_plant", "route_distance", "make_supervisor", "make_structure", "RobotRun",
-    "run_robot", "SUPERVISORS", "compare_structures", "plot_paths", "plot_weights",
+    "robot_plant", "unicycle_step", "route_distance", "make_supervisor", "make_structure",
+    "RobotRun", "run_robot", "SUPERVISORS", "compare_structures", "plot_paths", "plot_weights",
     "plot_evaluations", "blending_zone_figure", "time_structures", "DirectController",
     "FollowerRegion", "follower_region", "plot_follower_region", "blending_zone_alt",
     "evaluation_table", "rivals", "equal_terms", "plot_pareto", "flips_view",
