@@ -85,10 +85,11 @@ class ApproachController:
             # the legs past the first to x_e = goal repeat it exactly, and np.argmin takes
             # the first of equal costs: those legs cannot change the choice, skip them
             xe = xe[:int(np.searchsorted(xe, self.params.goal)) + 1]
-        lx = np.multiply((xe - px)[:, None], self._s[None, :])
+        dx = xe - px
+        lx = np.multiply(dx[:, None], self._s[None, :])
         np.add(px, lx, out=lx)                                  # (M, K) leg samples
         ly = py * self._fall                                    # (1, K): p_y along every leg
-        length = np.hypot(xe - px, py)
+        length = np.hypot(dx, py)
         if isinstance(self.field, ContaminationField):
             c = self.field.on_grid(lx, ly)                      # the same values, faster
         else:
