@@ -149,8 +149,9 @@ def unicycle_step(params=None):
     The fast path of the chapter's loops (a run is thousands of steps of a 3-state
     model): the very operations of :meth:`~twostage.simulate.NonlinearPlant.stepper` (RK4,
     :data:`SUBSTEPS` sub-intervals, u held) on Python floats instead of (3,) arrays, in
-    the same order, so the states are the same to the bit (numpy's float64 +, * and cos,
-    sin on one value are IEEE double's and libm's, as Python's are).
+    the same order, so the states are the same to the bit: numpy's float64 + and * are
+    IEEE double's, as Python's are, and its cos and sin give math's values (on this
+    numpy; tests/test_robot.py checks the steps against the simulator's).
 
     Examples
     --------
