@@ -66,7 +66,7 @@ def rival_controllers(h=H):
     --------
     >>> cs = rival_controllers(0.05)
     >>> len(cs), sum("two-stage" in n for n in cs)
-    (10, 4)
+    (11, 4)
     """
     h = v.positive(h, "h", what="sampling period")
     params = equal.tuned()
