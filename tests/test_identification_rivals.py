@@ -14,12 +14,15 @@ import pytest
 
 from twostage import tuning
 from twostage.identification import (
+    FOPDT,
     REFERENCE_MODEL,
     LeastSquaresFit,
     autotune,
     identify_least_squares,
 )
+from twostage.identification import _lsq as lsq
 from twostage.identification import rivals as rv
+from twostage.identification._lsq import _fopdt_rows, _sopdt_rows
 
 REF = REFERENCE_MODEL
 
@@ -77,6 +80,43 @@ def test_standard_errors_scale_with_the_noise():
     # the same draw scaled by 2: s doubles, J barely moves (1e-2: J at two nearby optima)
     for name in ("gain", "time_constant", "delay"):
         assert b.std_errors[name] / a.std_errors[name] == pytest.approx(2.0, rel=1e-2)
+
+
+def test_residual_rows_are_the_models_step_responses_bit_for_bit():
+    """The least-squares curves (rows of parameters, speed) equal FOPDT / SOPDT.step_response."""
+    t = np.arange(0.0, 60.0, 0.2)
+    s = t - 10.0
+    P = np.array([[50.0, 1.7, 64.5, 6.0], [49.0, 1.2, 20.0, 0.0], [51.0, -0.5, 3.0, 55.0]])
+    for row, got in zip(P, _fopdt_rows(P, s, 10.0), strict=True):
+        want = row[0] + FOPDT(*row[1:]).step_response(t, t_step=10.0, du=10.0)
+        assert got.tobytes() == want.tobytes()
+    # (y0, k, T1, r, L), T2 = r T1: distinct poles, a double pole (r = 1), T2 = 0 (r = 0)
+    Q = np.array([[50.0, 1.2, 20.0, 0.25, 3.0], [50.0, 1.2, 20.0, 1.0, 3.0],
+                  [50.0, 1.2, 20.0, 0.0, 3.0], [48.0, 0.7, 9.0, 0.5, 0.0]])
+    for rows in (Q, Q[[0, 3]], Q[1:2], Q[2:3]):            # mixed cases and single cases
+        for row, got in zip(rows, _sopdt_rows(rows, s, 10.0), strict=True):
+            want = row[0] + tuning.SOPDT(row[1], row[2], row[3] * row[2], row[4]).step_response(
+                t, t_step=10.0, du=10.0)
+            assert got.tobytes() == want.tobytes(), row
+
+
+@pytest.mark.parametrize("model", ["FOPDT", "SOPDT"])
+def test_batched_jacobian_gives_scipys_own_fit(model, monkeypatch):
+    """The fit evaluates scipy's finite-difference points as one array (``workers``, speed):
+    the same floats as scipy's default one-by-one map."""
+    rec = autotune(REF, stabilization_time=15.0, deviation=1.0, noise_std=0.05, seed=0)
+    t, y = rec.t[rec.used], rec.y[rec.used]
+    fast = identify_least_squares(t, y, t_step=rec.t_step, du=rec.du, model=model)
+    plain = lsq.least_squares
+
+    def one_by_one(*args, workers=None, **kwargs):        # scipy's default: map
+        return plain(*args, **kwargs)
+
+    monkeypatch.setattr(lsq, "least_squares", one_by_one)
+    slow = identify_least_squares(t, y, t_step=rec.t_step, du=rec.du, model=model)
+    assert fast.covariance.tobytes() == slow.covariance.tobytes()
+    assert [fast.baseline, fast.gain, fast.time_constant, fast.delay] == [
+        slow.baseline, slow.gain, slow.time_constant, slow.delay]
 
 
 def test_bad_arguments():

@@ -21,7 +21,8 @@ from twostage.identification import (
     lab_tank,
     plot_static_characteristic,
 )
-from twostage.simulate import simulate_loop
+from twostage.identification._autotune import _StepInput, _tank_record
+from twostage.simulate import NonlinearPlant, simulate_loop
 
 
 def test_linearisation_gives_eq5():
@@ -106,3 +107,37 @@ def test_static_characteristic_figure():
     assert len(axes) == 2 and axes[0].get_xlabel() == "pump drive u (%)"
     with pytest.raises(TypeError, match="tank must be a LabTank"):
         plot_static_characteristic(REFERENCE_MODEL)
+
+
+def test_tank_step_is_the_generic_rk4_bit_for_bit():
+    """The tank's float RK4 step (speed) is NonlinearPlant's RK4 on LabTank.rhs, exactly."""
+    tank = lab_tank()
+    plant = tank.plant(50.0)
+    generic = NonlinearPlant(plant.rhs, plant.output, plant.x0, plant.substeps).stepper(0.2)
+    fast = plant.stepper(0.2)
+    rng = np.random.default_rng(0)
+    # levels across the range, below empty and past the rim (the spill clamp); drives 0-100 %
+    for x, u in zip(rng.uniform(-1.0, 101.0, 500), rng.uniform(0.0, 100.0, 500), strict=True):
+        a, b = generic(np.array([x]), np.array([u])), fast(np.array([x]), np.array([u]))
+        assert a.shape == b.shape == (1,) and a.tobytes() == b.tobytes(), (x, u)
+
+
+@pytest.mark.slow
+def test_tank_step_record_is_simulate_loops_bit_for_bit():
+    """autotune's tank record (one cached noise-free run + noise) is simulate_loop's record."""
+    tank = lab_tank()
+    u0 = tank.operating_point(50.0)
+    p = tank.plant(50.0)
+    generic = NonlinearPlant(p.rhs, p.output, p.x0, p.substeps)    # the generic RK4 step
+    for noise, seed in ((0.0, None), (LABORATORY_NOISE_STD, 3), (0.2, 3)):
+        res = simulate_loop(generic, _StepInput(u0, 10.0, 10.0), 410.0, dt=0.2,
+                            delay=tank.delay, noise_std=noise, seed=seed, u_initial=u0)
+        t, y_true, y, u = _tank_record(tank, 50.0, 10.0, 0.2, 10.0, 400.0, noise, seed)
+        for got, want in ((t, res.t), (y_true, res.y), (y, res.y_measured), (u, res.u)):
+            assert got.tobytes() == want.tobytes()
+    # the cached run is not shared with the caller, nor y with y_true (as in simulate_loop)
+    t, y_true, y, u = _tank_record(tank, 50.0, 10.0, 0.2, 10.0, 400.0, 0.0, None)
+    assert not np.shares_memory(y, y_true)
+    y_true[:] = t[:] = u[:] = 0.0
+    t, y_true, y, u = _tank_record(tank, 50.0, 10.0, 0.2, 10.0, 400.0, 0.0, None)
+    assert (t[-1], y_true[0], u[0]) == (res.t[-1], res.y[0], res.u[0])

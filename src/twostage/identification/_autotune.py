@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -168,10 +170,7 @@ def autotune(plant, *, stabilization_time, deviation, method="tangent", du=10.0,
         u0 = plant.operating_point(level)
         if u0 + du > 100.0:
             raise ValueError(f"du={du!r} takes the pump drive to {u0 + du:.4g} % > 100 %")
-        res = simulate_loop(plant.plant(level), _StepInput(u0, du, t_pre), t_pre + t_max,
-                            dt=dt, delay=plant.delay, noise_std=noise_std, seed=seed,
-                            u_initial=u0)
-        t, y_true, y, u = res.t, res.y, res.y_measured, res.u
+        t, y_true, y, u = _tank_record(plant, level, du, dt, t_pre, t_max, noise_std, seed)
     elif isinstance(plant, FOPDT):
         t, y_true, y, u = _fopdt_record(plant, level, du, dt, t_pre, t_max, noise_std, seed)
     else:
@@ -191,6 +190,36 @@ def autotune(plant, *, stabilization_time, deviation, method="tangent", du=10.0,
     else:
         fit = two_point_fit(t[cut], y[cut], t_pre, du, dead_time=dead_time, y_final=y_final)
     return StepTest(fit.model, t, y, y_true, u, t_pre, du, det, method, fit)
+
+
+def _tank_record(tank, level, du, dt, t_pre, t_max, noise_std, seed):
+    """The record :func:`twostage.simulate.simulate_loop` gives for the tank's step test.
+
+    The loop is open (the manual output ignores the measurement), so the noise never
+    reaches the plant: the noise-free run is the same for every seed, δ and T_s, and is
+    simulated once (:func:`_tank_run`); the noise is then drawn and added exactly as
+    ``simulate_loop`` draws and adds it (same generator, shape and order). Equality
+    with ``simulate_loop`` is tested.
+    """
+    t, y_true, u = (a.copy() for a in _tank_run(dataclasses.astuple(tank), level, du, dt,
+                                                t_pre, t_max))
+    if noise_std > 0:                      # simulate_loop: one (n, ny) draw, ny = 1
+        y = y_true + np.random.default_rng(seed).normal(0.0, noise_std, (t.size, 1))[:, 0]
+    else:
+        y = y_true.copy()
+    return t, y_true, y, u
+
+
+@functools.lru_cache(maxsize=32)
+def _tank_run(fields, level, du, dt, t_pre, t_max):
+    """Noise-free (t, y, u) of the tank's step test (`fields`: the LabTank's, hashable)."""
+    tank = LabTank(*fields)
+    u0 = tank.operating_point(level)
+    res = simulate_loop(tank.plant(level), _StepInput(u0, du, t_pre), t_pre + t_max, dt=dt,
+                        delay=tank.delay, u_initial=u0)
+    for a in (res.t, res.y, res.u):
+        a.flags.writeable = False          # shared by every call: copied on the way out
+    return res.t, res.y, res.u
 
 
 def _fopdt_record(model, level, du, dt, t_pre, t_max, noise_std, seed):

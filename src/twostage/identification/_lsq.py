@@ -84,15 +84,33 @@ class LeastSquaresFit:
         return FOPDT(self.gain, self.time_constant, self.delay).relative_errors(reference)
 
 
-def _fopdt_curve(p, t, t_step, du):
-    y0, k, T, L = p
-    tau = np.clip(t - t_step - L, 0.0, None)
+def _fopdt_rows(P, s, du):
+    """FOPDT step responses at s = t - t_p, one row per parameter row (y0, k, T, L) of P."""
+    y0, k, T, L = (P[:, i, None] for i in range(4))
+    tau = np.maximum(s - L, 0.0)
     return y0 + k * du * (1.0 - np.exp(-tau / T))
 
 
-def _sopdt_curve(p, t, t_step, du):
-    y0, k, T1, r, L = p                   # T2 = r T1, 0 <= r <= 1: no T1 <-> T2 swap
-    return y0 + SOPDT(k, T1, r * T1, L).step_response(t, t_step=t_step, du=du)
+def _sopdt_rows(P, s, du):
+    """SOPDT step responses at s = t - t_p, one row per parameter row (y0, k, T1, r, L).
+
+    T2 = r T1 with 0 <= r <= 1 (no T1 <-> T2 swap). The operations of
+    :meth:`twostage.tuning.SOPDT.step_response`, in its order, without building (and
+    validating) an SOPDT per evaluation of the residual (speed; equality is tested).
+    """
+    T1, T2 = P[:, 2], P[:, 3] * P[:, 2]
+    # SOPDT.step_response's cases: 0 double pole, 1 distinct poles, 2 T2 = 0 (first order)
+    case = np.where(np.abs(T1 - T2) <= 1e-9 * T1, 0, np.where(T2 > 1e-12 * T1, 1, 2))
+    if np.any(case != case[0]):                         # mixed cases: row by row
+        return np.concatenate([_sopdt_rows(P[i:i + 1], s, du) for i in range(len(P))])
+    y0, k, T1, T2, L = P[:, 0, None], P[:, 1, None], T1[:, None], T2[:, None], P[:, 4, None]
+    tau = np.maximum(s - L, 0.0)
+    if case[0] == 0:                                    # double pole: (1 + t/T) e^{-t/T}
+        z = 1.0 - (1.0 + tau / T1) * np.exp(-tau / T1)
+    else:
+        e2 = np.exp(-tau / T2) if case[0] == 1 else (tau <= 0).astype(float)
+        z = 1.0 - (T1 * np.exp(-tau / T1) - T2 * e2) / (T1 - T2)
+    return y0 + k * du * z
 
 
 def identify_least_squares(t, y, *, t_step, du, model="FOPDT", starts=None):
@@ -156,6 +174,11 @@ def identify_least_squares(t, y, *, t_step, du, model="FOPDT", starts=None):
     except ValueError:
         T_start, L_start = span / 3.0, 0.0
     scale_y = max(abs(y_end - y0), 1e-12)
+    s_rel = t - t_step                     # the curves' t - t_p, computed once
+
+    def residuals(P, rows):                # one row of residuals per parameter row of P
+        return (rows(P, s_rel, du) - y) / scale_y
+
     best = None
     for m in starts:
         T0 = T_start * m
@@ -164,18 +187,23 @@ def identify_least_squares(t, y, *, t_step, du, model="FOPDT", starts=None):
             x0 = [y0, k_start, T0, L_start]
             lo = [-np.inf, -np.inf, 1e-6 * span, 0.0]
             hi = [np.inf, np.inf, np.inf, span]
-            f = _fopdt_curve
+            rows = _fopdt_rows
         else:
             x0 = [y0, k_start, T0, 0.2, max(0.5 * L_start, 0.0)]
             lo = [-np.inf, -np.inf, 1e-6 * span, 0.0, 0.0]
             hi = [np.inf, np.inf, np.inf, 1.0, span]
-            f = _sopdt_curve
+            rows = _sopdt_rows
         lo, hi = np.array(lo), np.array(hi)
         inside = 1e-9 * (1.0 + np.abs(np.where(np.isfinite(lo), lo, 0.0)))
         x0 = np.minimum(np.maximum(x0, lo + inside), np.where(np.isfinite(hi), hi - inside, hi))
-        r = least_squares(lambda p, f=f: (f(p, t, t_step, du) - y) / scale_y, x0,
+        # workers: scipy's finite-difference Jacobian asks for the residuals at its
+        # perturbed points as one map; evaluating them as rows of one array is the same
+        # elementwise arithmetic in one numpy call per Jacobian (speed)
+        r = least_squares(lambda p, rows=rows: residuals(p[None, :], rows)[0], x0,
                           bounds=(lo, hi), method="trf", x_scale="jac",
-                          xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
+                          xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000,
+                          workers=lambda _, ps, rows=rows: list(residuals(np.array(list(ps)),
+                                                                          rows)))
         if best is None or r.cost < best.cost:
             best = r
     p = best.x

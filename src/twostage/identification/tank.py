@@ -159,11 +159,50 @@ class LabTank:
         :func:`twostage.simulate.simulate_loop` (exact buffer).
         """
         level = v.in_range(level, "level", 0.0, 100.0, what="initial tank level, %")
-        return NonlinearPlant(self.rhs, _level, np.array([level]), substeps)
+        return _TankPlant(self.rhs, _level, np.array([level]), substeps, tank=self)
 
     def _y_s(self, u):
         z = (np.asarray(u, dtype=float) - self.threshold) / self.width
         return self.slope * self.width * np.logaddexp(0.0, z)  # softplus, overflow-safe
+
+
+@dataclass(frozen=True, eq=False)
+class _TankPlant(NonlinearPlant):
+    """The tank as a NonlinearPlant whose RK4 step runs on Python floats.
+
+    Speed only (the chapter's loops spend most of their time here): the same RK4 as
+    :meth:`NonlinearPlant.stepper` (same operations in the same order, so the same
+    floats), without a (1,)-array per stage, and with the pump inflow, which depends
+    only on the drive held over the interval, computed once per interval instead of
+    at each of the 4 x `substeps` stages. Equality with the generic step is tested.
+    """
+
+    tank: LabTank | None = None
+
+    def stepper(self, dt):
+        generic = super().stepper(dt)
+        n, h, beta = self.substeps, dt / self.substeps, self.tank.beta
+        y_s = self.tank._y_s
+
+        def step(x, u):
+            if np.ndim(x) != 1:                             # a batch: the generic RK4
+                return generic(x, u)
+            inflow = math.sqrt(y_s(float(u[0])))
+
+            def f(y):                                       # LabTank.rhs on a float
+                dy = beta * (inflow - math.sqrt(max(y, 0.0)))
+                return min(dy, 0.0) if y >= 100.0 else dy
+
+            y = float(x[0])
+            for _ in range(n):
+                k1 = f(y)
+                k2 = f(y + 0.5 * h * k1)
+                k3 = f(y + 0.5 * h * k2)
+                k4 = f(y + h * k3)
+                y = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            return np.array([y])
+
+        return step
 
 
 def _level(x):
