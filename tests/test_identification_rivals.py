@@ -11,6 +11,7 @@ model); the final-value identity IE = 1/Ki = Ti/K; the shipped data against re-t
 
 import numpy as np
 import pytest
+from scipy.optimize._numdiff import approx_derivative
 
 from twostage import tuning
 from twostage.identification import (
@@ -100,19 +101,37 @@ def test_residual_rows_are_the_models_step_responses_bit_for_bit():
             assert got.tobytes() == want.tobytes(), row
 
 
+def test_forward_differences_are_scipys_at_and_near_the_bounds():
+    """_forward_differences is approx_derivative(method="2-point"), also where a step
+    must flip or shrink at a bound (points inside, a hair from a bound, on a bound)."""
+    lo, hi = np.array([-np.inf, 0.0, 1e-6, 0.0]), np.array([np.inf, 1.0, np.inf, 1e-9])
+    s = np.linspace(0.0, 50.0, 40)
+
+    def rows(P):
+        return P[:, 0, None] + P[:, 1, None] * np.exp(-s / P[:, 2, None]) + P[:, 3, None] * s
+
+    for x in ([50.0, 0.5, 3.0, 5e-10], [-2.0, 1.0 - 1e-12, 1e-6, 0.0], [0.0, 0.0, 7.0, 1e-9]):
+        x = np.array(x)
+        want = approx_derivative(lambda p: rows(p[None, :])[0], x, method="2-point",
+                                 bounds=(lo, hi))
+        got = lsq._forward_differences(rows, x, lo, hi)
+        assert got.shape == want.shape and got.tobytes() == want.tobytes(), x
+        assert got.flags.f_contiguous == want.flags.f_contiguous     # the layout trf sees
+
+
 @pytest.mark.parametrize("model", ["FOPDT", "SOPDT"])
 def test_batched_jacobian_gives_scipys_own_fit(model, monkeypatch):
-    """The fit evaluates scipy's finite-difference points as one array (``workers``, speed):
-    the same floats as scipy's default one-by-one map."""
+    """The fit's own forward differences (the perturbed points as one array, speed) give
+    the same floats as scipy's default ``jac="2-point"``."""
     rec = autotune(REF, stabilization_time=15.0, deviation=1.0, noise_std=0.05, seed=0)
     t, y = rec.t[rec.used], rec.y[rec.used]
     fast = identify_least_squares(t, y, t_step=rec.t_step, du=rec.du, model=model)
     plain = lsq.least_squares
 
-    def one_by_one(*args, workers=None, **kwargs):        # scipy's default: map
+    def scipys_jacobian(*args, jac=None, **kwargs):       # scipy's default: "2-point"
         return plain(*args, **kwargs)
 
-    monkeypatch.setattr(lsq, "least_squares", one_by_one)
+    monkeypatch.setattr(lsq, "least_squares", scipys_jacobian)
     slow = identify_least_squares(t, y, t_step=rec.t_step, du=rec.du, model=model)
     assert fast.covariance.tobytes() == slow.covariance.tobytes()
     assert [fast.baseline, fast.gain, fast.time_constant, fast.delay] == [

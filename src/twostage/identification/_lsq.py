@@ -113,6 +113,36 @@ def _sopdt_rows(P, s, du):
     return y0 + k * du * z
 
 
+#: scipy's relative step of the "2-point" finite-difference Jacobian (float64).
+_FD_STEP = np.finfo(np.float64).eps ** 0.5
+
+
+def _forward_differences(rows, x, lo, hi):
+    """Jacobian of ``rows(x[None])[0]`` by scipy's default "2-point" scheme, bit for bit.
+
+    The steps, their flips and cuts at the bounds and the quotients of
+    ``scipy.optimize.approx_derivative(fun, x, method="2-point", bounds=(lo, hi))``,
+    in its order of operations and memory layout, with the residuals at the perturbed
+    points evaluated as rows of one array (speed: the fit spends most of its time in
+    scipy's per-point overhead otherwise). Equality with scipy's own is tested.
+    """
+    n = x.size
+    h = _FD_STEP * ((x >= 0).astype(float) * 2 - 1) * np.maximum(1.0, np.abs(x))
+    lower, upper = x - lo, hi - x                   # _adjust_scheme_to_bounds, 1-sided
+    violated = ((x + h) < lo) | ((x + h) > hi)
+    fitting = np.abs(h) <= np.maximum(lower, upper)
+    h[violated & fitting] *= -1
+    forward = (upper >= lower) & ~fitting
+    h[forward] = upper[forward] / 1
+    backward = (upper < lower) & ~fitting
+    h[backward] = -lower[backward] / 1
+    X = np.repeat(x[None, :], n + 1, axis=0)       # row 0: x itself (f0)
+    X[np.arange(1, n + 1), np.arange(n)] = x + h
+    F = rows(X)
+    dx = (x + h) - x
+    return ((F[1:] - F[0]) / dx[:, None]).T         # scipy's J_transposed.T
+
+
 def identify_least_squares(t, y, *, t_step, du, model="FOPDT", starts=None):
     """Fit an FOPDT or SOPDT step response to the record by nonlinear least squares.
 
@@ -196,14 +226,11 @@ def identify_least_squares(t, y, *, t_step, du, model="FOPDT", starts=None):
         lo, hi = np.array(lo), np.array(hi)
         inside = 1e-9 * (1.0 + np.abs(np.where(np.isfinite(lo), lo, 0.0)))
         x0 = np.minimum(np.maximum(x0, lo + inside), np.where(np.isfinite(hi), hi - inside, hi))
-        # workers: scipy's finite-difference Jacobian asks for the residuals at its
-        # perturbed points as one map; evaluating them as rows of one array is the same
-        # elementwise arithmetic in one numpy call per Jacobian (speed)
         r = least_squares(lambda p, rows=rows: residuals(p[None, :], rows)[0], x0,
+                          jac=lambda p, rows=rows, lo=lo, hi=hi: _forward_differences(
+                              lambda P: residuals(P, rows), p, lo, hi),
                           bounds=(lo, hi), method="trf", x_scale="jac",
-                          xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000,
-                          workers=lambda _, ps, rows=rows: list(residuals(np.array(list(ps)),
-                                                                          rows)))
+                          xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
         if best is None or r.cost < best.cost:
             best = r
     p = best.x
