@@ -84,15 +84,63 @@ class LeastSquaresFit:
         return FOPDT(self.gain, self.time_constant, self.delay).relative_errors(reference)
 
 
-def _fopdt_curve(p, t, t_step, du):
-    y0, k, T, L = p
-    tau = np.clip(t - t_step - L, 0.0, None)
+def _fopdt_rows(P, s, du):
+    """FOPDT step responses at s = t - t_p, one row per parameter row (y0, k, T, L) of P."""
+    y0, k, T, L = (P[:, i, None] for i in range(4))
+    tau = np.maximum(s - L, 0.0)
     return y0 + k * du * (1.0 - np.exp(-tau / T))
 
 
-def _sopdt_curve(p, t, t_step, du):
-    y0, k, T1, r, L = p                   # T2 = r T1, 0 <= r <= 1: no T1 <-> T2 swap
-    return y0 + SOPDT(k, T1, r * T1, L).step_response(t, t_step=t_step, du=du)
+def _sopdt_rows(P, s, du):
+    """SOPDT step responses at s = t - t_p, one row per parameter row (y0, k, T1, r, L).
+
+    T2 = r T1 with 0 <= r <= 1 (no T1 <-> T2 swap). The operations of
+    :meth:`twostage.tuning.SOPDT.step_response`, in its order, without building (and
+    validating) an SOPDT per evaluation of the residual (speed; equality is tested).
+    """
+    T1, T2 = P[:, 2], P[:, 3] * P[:, 2]
+    # SOPDT.step_response's cases: 0 double pole, 1 distinct poles, 2 T2 = 0 (first order)
+    case = np.where(np.abs(T1 - T2) <= 1e-9 * T1, 0, np.where(T2 > 1e-12 * T1, 1, 2))
+    if np.any(case != case[0]):                         # mixed cases: row by row
+        return np.concatenate([_sopdt_rows(P[i:i + 1], s, du) for i in range(len(P))])
+    y0, k, T1, T2, L = P[:, 0, None], P[:, 1, None], T1[:, None], T2[:, None], P[:, 4, None]
+    tau = np.maximum(s - L, 0.0)
+    if case[0] == 0:                                    # double pole: (1 + t/T) e^{-t/T}
+        z = 1.0 - (1.0 + tau / T1) * np.exp(-tau / T1)
+    else:
+        e2 = np.exp(-tau / T2) if case[0] == 1 else (tau <= 0).astype(float)
+        z = 1.0 - (T1 * np.exp(-tau / T1) - T2 * e2) / (T1 - T2)
+    return y0 + k * du * z
+
+
+#: scipy's relative step of the "2-point" finite-difference Jacobian (float64).
+_FD_STEP = np.finfo(np.float64).eps ** 0.5
+
+
+def _forward_differences(rows, x, lo, hi):
+    """Jacobian of ``rows(x[None])[0]`` by scipy's default "2-point" scheme, bit for bit.
+
+    The steps, their flips and cuts at the bounds and the quotients of
+    ``scipy.optimize.approx_derivative(fun, x, method="2-point", bounds=(lo, hi))``,
+    in its order of operations and memory layout, with the residuals at the perturbed
+    points evaluated as rows of one array (speed: the fit spends most of its time in
+    scipy's per-point overhead otherwise). Equality with scipy's own is tested.
+    """
+    n = x.size
+    h = _FD_STEP * ((x >= 0).astype(float) * 2 - 1) * np.maximum(1.0, np.abs(x))
+    lower, upper = x - lo, hi - x                   # _adjust_scheme_to_bounds, 1-sided
+    violated = ((x + h) < lo) | ((x + h) > hi)
+    fitting = np.abs(h) <= np.maximum(lower, upper)
+    h[violated & fitting] *= -1
+    forward = (upper >= lower) & ~fitting
+    h[forward] = upper[forward] / 1
+    backward = (upper < lower) & ~fitting
+    h[backward] = -lower[backward] / 1
+    X = np.repeat(x[None, :], n + 1, axis=0)       # row 0: x itself (f0)
+    X[np.arange(1, n + 1), np.arange(n)] = x + h
+    F = rows(X)
+    dx = (x + h) - x
+    return ((F[1:] - F[0]) / dx[:, None]).T         # scipy's J_transposed.T
 
 
 def identify_least_squares(t, y, *, t_step, du, model="FOPDT", starts=None):
@@ -156,6 +204,11 @@ def identify_least_squares(t, y, *, t_step, du, model="FOPDT", starts=None):
     except ValueError:
         T_start, L_start = span / 3.0, 0.0
     scale_y = max(abs(y_end - y0), 1e-12)
+    s_rel = t - t_step                     # the curves' t - t_p, computed once
+
+    def residuals(P, rows):                # one row of residuals per parameter row of P
+        return (rows(P, s_rel, du) - y) / scale_y
+
     best = None
     for m in starts:
         T0 = T_start * m
@@ -164,16 +217,18 @@ def identify_least_squares(t, y, *, t_step, du, model="FOPDT", starts=None):
             x0 = [y0, k_start, T0, L_start]
             lo = [-np.inf, -np.inf, 1e-6 * span, 0.0]
             hi = [np.inf, np.inf, np.inf, span]
-            f = _fopdt_curve
+            rows = _fopdt_rows
         else:
             x0 = [y0, k_start, T0, 0.2, max(0.5 * L_start, 0.0)]
             lo = [-np.inf, -np.inf, 1e-6 * span, 0.0, 0.0]
             hi = [np.inf, np.inf, np.inf, 1.0, span]
-            f = _sopdt_curve
+            rows = _sopdt_rows
         lo, hi = np.array(lo), np.array(hi)
         inside = 1e-9 * (1.0 + np.abs(np.where(np.isfinite(lo), lo, 0.0)))
         x0 = np.minimum(np.maximum(x0, lo + inside), np.where(np.isfinite(hi), hi - inside, hi))
-        r = least_squares(lambda p, f=f: (f(p, t, t_step, du) - y) / scale_y, x0,
+        r = least_squares(lambda p, rows=rows: residuals(p[None, :], rows)[0], x0,
+                          jac=lambda p, rows=rows, lo=lo, hi=hi: _forward_differences(
+                              lambda P: residuals(P, rows), p, lo, hi),
                           bounds=(lo, hi), method="trf", x_scale="jac",
                           xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
         if best is None or r.cost < best.cost:
