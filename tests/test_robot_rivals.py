@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from printed import assert_printed
+from twostage import _shipped as shipped
 from twostage import contest as ct
 from twostage.robot import compare_structures, equal_terms_view, flips_view, rivals, run_robot
 from twostage.robot.figures import plot_pareto
@@ -240,26 +241,38 @@ def test_structures_table():
         "crisp": 431, "fuzzy": 480, "sigmoid": 862, "sigmoid-cutoff": 489}
 
 
-@pytest.mark.slow
-def test_retuning_finds_the_shipped_parameters():
+def _assert_found_as_shipped(found, data):
     # DE with a fixed seed over exact counts is deterministic; the tolerance (an equal
     # objective, parameters within 1e-9) only absorbs the json's float round trip
-    shipped = rivals._shipped()["base"]
+    for key, r in found.items():
+        entry = data[key]
+        assert r.feasible == entry["feasible"], key
+        assert r.objective == pytest.approx(entry["objective"], rel=1e-9), key
+        assert r.params == pytest.approx(entry["params"], rel=1e-9), key
+
+
+@pytest.mark.slow
+def test_retuning_finds_the_shipped_parameters():
+    # every tuned candidate of the base comparison (issue 30: 1b crisp and the classic law
+    # were left out for time before the robot's runs got 7x faster)
     data = json.loads(rivals.TUNED_FILE.read_text())
-    base = rivals.comparison()
-    # the designs the page's verdicts rest on: the best two-stage design (it was not
-    # re-derived before), the rival and the chapter's 1b fuzzy. Left out for time (about
-    # 80 s more on a loaded 2-core machine): 1b crisp and the classic law, judged but
-    # neither the verdict's side
-    for name in ("1b, fuzzy, planner every N", rivals.REPLAN, "1b, fuzzy"):
-        cand = base.candidate(name)
-        r = ct.tune(cand, base.problem, base.tasks.tuning, budget=base.budget, seed=base.seed)
-        entry = data[f"base | {name}"]
-        # the classic law cannot meet the quality limits: shipped (and found) infeasible
-        assert r.feasible == entry["feasible"] == (name != rivals.CLASSIC)
-        assert r.objective == pytest.approx(entry["objective"], rel=1e-9)
-        for k, val in shipped[name].items():
-            assert r.params[k] == pytest.approx(val, rel=1e-9)
+    found = shipped.tune_all(rivals.comparison(), rivals.changes(), only=("base",))
+    assert set(found) == {k for k in data if k.startswith("base | ")}
+    _assert_found_as_shipped(found, data)
+    # the classic law cannot meet the quality limits: shipped (and found) infeasible
+    assert [k for k, r in found.items() if not r.feasible] == [f"base | {rivals.CLASSIC}"]
+
+
+@pytest.mark.slow
+def test_retuning_finds_the_shipped_parameters_of_every_change():
+    # the flips table's changes of tasks or problem re-tune every candidate; each of their
+    # shipped entries is found again (the changes of rival or index keep the base's)
+    data = json.loads(rivals.TUNED_FILE.read_text())
+    retuned = [name for name, _, _ in rivals.changes() if f"{name} | {rivals.REPLAN}" in data]
+    assert len(retuned) == 6
+    found = shipped.tune_all(rivals.comparison(), rivals.changes(), only=retuned)
+    assert set(found) == {k for k in data if not k.startswith("base | ")}
+    _assert_found_as_shipped(found, data)
 
 
 @pytest.mark.slow

@@ -52,6 +52,28 @@ def test_every_verdict_is_the_one_rule_with_the_studys_margin(syn):
         assert np.sign(r.in_margins) == np.sign(m)
 
 
+def test_every_row_has_its_own_flips_from_the_same_runs(syn):
+    # issue 34 item 1: each two-stage candidate's verdict under each change, against the
+    # changed comparison's rival; for the changed comparison's best design it is the
+    # changed verdict itself (the same runs, judged per design)
+    for s in syn.studies:
+        for fr in s.flips.rows:
+            own = {n: (v, void) for n, v, void in fr.designs}
+            v, void = own[fr.verdict.two_stage]
+            assert (v.word, v.median, void) == (fr.verdict.word, fr.verdict.median,
+                                                fr.void), (s.chapter, fr.change)
+    for r in syn.rows:
+        if r.best:
+            continue
+        flips = syn.study(r.chapter).flips
+        expected = tuple(fr.change for fr in flips.rows
+                         for n, v, void in fr.designs
+                         if n == r.design and not void and v.word != r.word)
+        assert r.flipped_by == expected, r.key
+        assert r.n_changes == sum(r.design in {n for n, _, _ in fr.designs}
+                                  for fr in flips.rows)
+
+
 def test_guide_statements_name_exactly_the_rows_they_hold_for(syn):
     best = [r for r in syn.rows if r.best]
     guide = syn.guide()

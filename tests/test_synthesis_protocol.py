@@ -59,8 +59,34 @@ def test_rows_cover_every_two_stage_candidate(synthesis):
     # the weaker candidate is judged against the same rival by the same rule:
     # errors |2.6 - {3.5, 4, 4.5}| = .9, 1.4, 1.9 against .5, 1, 1.5 -> gain -0.4: loses
     weak = synthesis.row("far", "two-stage weak")
-    assert not weak.best and weak.word == "loses" and weak.flipped_by is None
+    assert not weak.best and weak.word == "loses"
     assert weak.verdict.median == pytest.approx(-0.4)
+    # its own flips, from the same runs: on near tasks against the near rival its errors
+    # 2.1/1.6/1.1 against .5/0/.5 still lose (-1.6), so the one change flips nothing
+    assert weak.flipped_by == () and weak.n_changes == 1 and weak.robust is True
+
+
+def test_a_design_that_is_not_the_best_gets_its_own_flips():
+    drop_far = ct.Change("rival: near", "the far rival left out", lambda c: c.with_(
+        candidates=tuple(x for x in c.candidates if x.name != "far rival")))
+    far = study("far", FAR, [drop_far,
+                             ct.Change("near", "near tasks", lambda c: c.with_(tasks=NEAR))])
+    syn = sp.synthesize([far])
+    # the weak design against the near rival (1.0) on far tasks: errors .9/1.4/1.9 against
+    # 2.5/3/3.5, gain +1.6: pays, where it lost to the far rival; on near tasks it loses
+    weak = syn.row("far", "two-stage weak")
+    assert weak.flipped_by == ("rival: near",) and weak.n_changes == 2
+    assert weak.robust is False
+    # the chapter's verdict (the best design under each change) flips only on near tasks,
+    # where the weak design is the best two-stage one and loses
+    assert syn.row("far", "two-stage").flipped_by == ("near",)
+    # per design, the same runs: the changed comparison's best design has its verdict
+    for r in far.flips.rows:
+        own = {n: v for n, v, _ in r.designs}
+        assert set(own) == {"two-stage", "two-stage weak"}
+        assert own[r.verdict.two_stage].median == r.verdict.median
+    assert syn.details().loc[(sp.chapter_label("far"), "two-stage weak (not the best)"),
+                             "flips"] == "1 of 2"
 
 
 def test_flips_and_costs_reach_the_rows(synthesis):

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from printed import assert_printed
+from twostage import _shipped as shipped
 from twostage import contest as ct
 from twostage.truck import analysis, figures, method, rivals, studies
 from twostage.truck.model import APPROACH_DISTANCES, DOCK_Y
@@ -185,6 +186,22 @@ def test_retuning_finds_the_shipped_gains():
     assert r.objective == pytest.approx(data[f"base | {rivals.GEOMETRIC}"]["objective"],
                                         abs=1e-9)
     assert isinstance(r, ct.TuneResult)
+
+
+@pytest.mark.slow
+def test_retuning_finds_the_shipped_gains_of_every_change():
+    # issue 30: the flips table's changes of tasks or problem re-tune the geometric law;
+    # each shipped entry is found again (deterministic DE: 1e-9 for the json round trip)
+    data = json.loads(rivals.TUNED_FILE.read_text())
+    retuned = [name for name, _, _ in rivals.changes()
+               if f"{name} | {rivals.GEOMETRIC}" in data]
+    assert len(retuned) == 4
+    found = shipped.tune_all(rivals.comparison(), rivals.changes(), only=retuned)
+    assert set(found) == {k for k in data if not k.startswith("base | ")}
+    for key, r in found.items():
+        assert r.feasible == data[key]["feasible"], key
+        assert r.objective == pytest.approx(data[key]["objective"], abs=1e-9), key
+        assert r.params == pytest.approx(data[key]["params"], rel=1e-9), key
 
 
 @pytest.mark.slow

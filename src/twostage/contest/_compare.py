@@ -153,6 +153,9 @@ class FlipRow:
 
     ``void`` (:attr:`Outcome.void` of the changed comparison): the changed verdict's pair
     is not both feasible on the tuning tasks, so its word is no result and never a flip.
+    ``designs`` holds, for every two-stage candidate of the changed comparison, its own
+    verdict against the changed comparison's rival and whether that pair is void: the
+    same runs judged per design (:meth:`FlipTable.for_design`).
     """
 
     change: str
@@ -160,6 +163,7 @@ class FlipRow:
     verdict: Verdict
     flipped: bool
     void: bool = False
+    designs: tuple = ()
 
     def __post_init__(self):
         if self.flipped and self.void:
@@ -182,6 +186,27 @@ class FlipTable:
     def voided(self):
         """The changes whose verdict is void (its pair infeasible on the tuning tasks)."""
         return tuple(r.change for r in self.rows if r.void)
+
+    def for_design(self, name, word):
+        """One two-stage design's flips: ``(flipped, tried, voided)`` tuples of changes.
+
+        `word` is the design's verdict in the base comparison. A change is *tried* when
+        the design is a candidate of the changed comparison; it *flips* when the design's
+        word against the changed comparison's rival differs from `word` and the pair is
+        not void (the same rule as the chapter's verdict, :func:`flip_table`).
+        """
+        tried, flipped, voided = [], [], []
+        for r in self.rows:
+            own = {n: (v, void) for n, v, void in r.designs}
+            if name not in own:
+                continue
+            v, void = own[name]
+            tried.append(r.change)
+            if void:
+                voided.append(r.change)
+            elif v.word != word:
+                flipped.append(r.change)
+        return tuple(flipped), tuple(tried), tuple(voided)
 
     def to_frame(self):
         """One row per change (the base first); a void row's verdict reads "void"."""
@@ -248,8 +273,19 @@ def flip_table(comparison, changes, *, base=None):
                             f"got {type(changed).__name__}")
         out = changed.run()
         rows.append(FlipRow(ch.name, ch.description, out.verdict,
-                            out.verdict.word != base.verdict.word and not out.void, out.void))
+                            out.verdict.word != base.verdict.word and not out.void, out.void,
+                            designs=_per_design(out)))
     return FlipTable(base.verdict, tuple(rows))
+
+
+def _per_design(out):
+    """(name, verdict against the outcome's rival, void) of every two-stage candidate."""
+    comp = out.comparison
+    rival = out.scores[out.rival]
+    return tuple((c.name, verdict(out.scores[c.name], rival, out.verdict.index,
+                                  margin=comp.margin, relative=comp.relative),
+                  not (out.feasible[c.name] and out.feasible[out.rival]))
+                 for c in comp.candidates if c.family == TWO)
 
 
 # --------------------------------------------------------------------------- a chapter's study

@@ -76,10 +76,13 @@ class ProtocolRow:
     verdict : twostage.contest.Verdict
         On the held-out tasks and seeds of the study.
     flipped_by : tuple of str or None
-        The stated changes that flip the verdict (None for a row that is not the best:
-        its flips were not computed).
+        The stated changes that flip the verdict. For the best design, the chapter's
+        verdict under each change (the best design of the changed comparison against its
+        rival); for another design, its own verdict against each changed comparison's
+        rival, from the same runs (:meth:`twostage.contest.FlipTable.for_design`). None
+        when no change was tried with the design.
     n_changes : int
-        How many changes were tried.
+        How many changes were tried (with this design among the candidates).
     n_void : int
         How many of them gave no verdict (their pair breaks a constraint,
         :attr:`twostage.contest.FlipRow.void`): neither a flip nor a confirmation.
@@ -162,12 +165,16 @@ def rows_from(study):
         judged = out.verdict if best else ct.verdict(out.scores[c.name], rival, index,
                                                       margin=comp.margin,
                                                       relative=comp.relative)
+        if best:            # the chapter's verdict: the best design under each change
+            flipped, tried, voided = (study.flips.flipped, study.flips.rows,
+                                      study.flips.voided)
+        else:               # this design against each change's rival, from the same runs
+            flipped, tried, voided = study.flips.for_design(c.name, judged.word)
         rows.append(ProtocolRow(
             chapter=study.chapter, claim=study.claim, design=c.name, rival=out.rival,
             best=best, verdict=judged,
-            flipped_by=study.flips.flipped if best else None,
-            n_changes=len(study.flips.rows) if best else 0,
-            n_void=len(study.flips.voided) if best else 0,
+            flipped_by=flipped if best or tried else None,
+            n_changes=len(tried), n_void=len(voided),
             cost=study.costs.get(c.name), rival_cost=study.costs.get(out.rival),
             bound=study.bound, margin_reason=study.margin_reason,
             feasible=bool(out.feasible[c.name] and out.feasible[out.rival])))
@@ -280,6 +287,7 @@ class Synthesis:
                 "median gain": number_text(v, v.median), "IQR": _iqr(v),
                 "better / worse of": f"{v.wins} / {v.losses} of {v.n}",
                 "verdict": r.shown_word,
+                "flips": _flips_count(r) if r.flipped_by is not None else "–",
                 "eval./step (rival)": _pair(r.cost, r.rival_cost, "evaluations"),
             })
         return pd.DataFrame(recs).set_index(["chapter", "two-stage design"])
