@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
+import retune
 from printed import assert_printed
 from twostage import _shipped as shipped
 from twostage import contest as ct
@@ -270,7 +271,7 @@ def test_retuning_finds_the_shipped_parameters_of_every_change():
     data = json.loads(rivals.TUNED_FILE.read_text())
     retuned = [name for name, _, _ in rivals.changes() if f"{name} | {rivals.REPLAN}" in data]
     assert len(retuned) == 6
-    found = shipped.tune_all(rivals.comparison(), rivals.changes(), only=retuned)
+    found = retune.tune_changes("twostage.robot.rivals", retuned)      # two at a time
     assert set(found) == {k for k in data if not k.startswith("base | ")}
     _assert_found_as_shipped(found, data)
 

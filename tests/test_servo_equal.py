@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import retune
 from printed import assert_printed
 from twostage import contest, servo
 from twostage.servo import comparison, equal
@@ -284,17 +285,17 @@ def test_tuned_parameters_lie_in_their_spaces():
 
 # --------------------------------------------------------------------------- shipped data
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["filtered PD", "PD (the paper's linear controller)"])
-def test_retuning_finds_the_shipped_parameters(name):
+def test_retuning_finds_the_shipped_parameters():
     # the tuner is deterministic (differential evolution, fixed seed and budget): re-tuning
     # returns the shipped point; tolerance: the JSON's float round trip only. Two cheap
     # candidates (2-3 parameters, ~0.15 s an evaluation), the simplest rival and the
-    # paper's own (chapter 5 judges the paper's claim against it): all eleven at BUDGET
-    # take ~40 min
-    res = equal.tune_all([name])[name]
-    assert res.budget == equal.BUDGET
-    shipped = equal.tuned()[name]
-    assert res.params == pytest.approx(shipped, rel=1e-9)
+    # paper's own (chapter 5 judges the paper's claim against it), two at a time: all
+    # eleven at BUDGET take ~40 min
+    names = ["filtered PD", equal.PAPER_RIVAL]
+    for name, (budget, params) in zip(names, retune.two_at_a_time(retune.servo_candidate,
+                                                                  names), strict=True):
+        assert budget == equal.BUDGET
+        assert params == pytest.approx(equal.tuned()[name], rel=1e-9), name
 
 
 @pytest.fixture(scope="module")

@@ -15,8 +15,8 @@ import json
 import numpy as np
 import pytest
 
+import retune
 from printed import assert_printed
-from twostage import _shipped as shipped
 from twostage import contest as ct
 from twostage.truck import analysis, figures, method, rivals, studies
 from twostage.truck.model import APPROACH_DISTANCES, DOCK_Y
@@ -196,7 +196,7 @@ def test_retuning_finds_the_shipped_gains_of_every_change():
     retuned = [name for name, _, _ in rivals.changes()
                if f"{name} | {rivals.GEOMETRIC}" in data]
     assert len(retuned) == 4
-    found = shipped.tune_all(rivals.comparison(), rivals.changes(), only=retuned)
+    found = retune.tune_changes("twostage.truck.rivals", retuned)      # two at a time
     assert set(found) == {k for k in data if not k.startswith("base | ")}
     for key, r in found.items():
         assert r.feasible == data[key]["feasible"], key

@@ -26,6 +26,7 @@ both limits                                     the lower limit is reached      
 import numpy as np
 import pytest
 
+import retune
 from printed import assert_printed
 from twostage import contest as ct
 from twostage.windup import equal, regimes
@@ -52,18 +53,19 @@ def _direct(loop, reg, members, draws, split="held-out"):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("set_name", ["family", "ramps"])
-def test_retuning_finds_the_shipped_parameters(set_name):
-    cmp = equal.comparison(set_name)
-    shipped = equal.shipped(set_name)
-    for cand in cmp.candidates:
-        if not len(cand.space):
-            continue
-        r = ct.tune(cand, cmp.problem, cmp.tasks.tuning, budget=equal.BUDGET, seed=equal.SEED)
-        # same tuner, budget, seed and deterministic evaluations: the same point; 1 % only
-        # guards against a round-off flip of one late selection of differential evolution
-        for key, value in shipped[cand.name].items():
-            assert r.params[key] == pytest.approx(value, rel=0.01), (cand.name, key)
+def test_retuning_finds_the_shipped_parameters():
+    sets = ["family", "ramps"]
+    for set_name, found in zip(sets, retune.two_at_a_time(retune.windup_set, sets),
+                               strict=True):      # the two sets' tunings, two at a time
+        shipped = equal.shipped(set_name)
+        assert set(found) == {c.name for c in equal.comparison(set_name).candidates
+                              if len(c.space)}
+        for name, params in found.items():
+            # same tuner, budget, seed and deterministic evaluations: the same point; 1 %
+            # only guards against a round-off flip of one late selection of differential
+            # evolution
+            for key, value in shipped[name].items():
+                assert params[key] == pytest.approx(value, rel=0.01), (set_name, name, key)
 
 
 @pytest.mark.slow

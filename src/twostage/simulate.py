@@ -727,7 +727,9 @@ def _run(plant, controller, t, dt, X, R, D, noise, channel, u_limits, n_delay, u
         if k == 0:
             for key, shape in (("x", X.shape[1]), ("y", Y.shape[1]), ("ym", Y.shape[1]),
                                ("v", V.shape[1]), ("u", V.shape[1])):
-                rec[key] = np.full((n, B, shape), np.nan)      # time first: contiguous writes
+                # time first: contiguous writes. Uninitialised: only the samples written
+                # (k <= last) are read back below, the rest of the result is NaN
+                rec[key] = np.empty((n, B, shape))
             if n_delay:
                 buffer = np.full((n_delay, B, V.shape[1]), u_initial)
         rec["x"][k] = X
@@ -735,6 +737,7 @@ def _run(plant, controller, t, dt, X, R, D, noise, channel, u_limits, n_delay, u
         rec["ym"][k] = YM
         rec["v"][k] = V
         rec["u"][k] = U
+        last = k
         if hit is not None:
             active &= ~hit
             if not active.any():
@@ -772,6 +775,11 @@ def _run(plant, controller, t, dt, X, R, D, noise, channel, u_limits, n_delay, u
                                      f"{np.flatnonzero(~np.all(np.isfinite(X), 1)).tolist()[:10]}")
             raise FloatingPointError(f"plant state became non-finite{who} "
                                      f"at t={float(t[k] + dt)!r}")
-    rec = {key: np.ascontiguousarray(arr.transpose(1, 2, 0)) for key, arr in rec.items()}
+    # member first; a run that ended early (every member stopped) copies only its samples
+    out = {}
+    for key, arr in rec.items():
+        out[key] = np.full(arr.shape[1:] + (n,), np.nan)
+        out[key][..., :last + 1] = arr[:last + 1].transpose(1, 2, 0)
+    rec = out
     return {**rec, "stop_step": stop_step, "reason": reason,
             "reason_set": np.array([s != "" for s in reason], dtype=bool)}
