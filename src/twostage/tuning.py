@@ -37,9 +37,9 @@ from scipy.signal import lfilter
 from . import _validate as v
 from .pid import PIDParameters
 
-__all__ = ["FOPDT", "SOPDT", "ziegler_nichols", "cohen_coon", "chr_rule", "simc", "amigo", "RULES",
-           "tune", "BestPID", "best_pid", "BEST_PID_FILTER_N", "LoopAssessment", "assess_pid",
-           "pid_gains"]
+__all__ = ["FOPDT", "SOPDT", "sopdt_case", "sopdt_unit_step", "ziegler_nichols", "cohen_coon",
+           "chr_rule", "simc", "amigo", "RULES", "tune", "BestPID", "best_pid",
+           "BEST_PID_FILTER_N", "LoopAssessment", "assess_pid", "pid_gains"]
 
 _CONTROLLERS = ("P", "PI", "PID")
 
@@ -406,16 +406,27 @@ class SOPDT:
         t = np.asarray(t, dtype=float)
         tau = np.clip(t - t_step - self.delay, 0.0, None)
         T1, T2 = self.time_constant, self.time_constant2
-        if abs(T1 - T2) <= 1e-9 * T1:                      # double pole: (1 + t/T) e^{-t/T}
-            z = 1.0 - (1.0 + tau / T1) * np.exp(-tau / T1)
-        else:                                              # distinct poles (T2 = 0 included)
-            e2 = np.exp(-tau / T2) if T2 > 1e-12 * T1 else (tau <= 0).astype(float)
-            z = 1.0 - (T1 * np.exp(-tau / T1) - T2 * e2) / (T1 - T2)
-        return self.gain * du * z
+        return self.gain * du * sopdt_unit_step(tau, T1, T2, sopdt_case(T1, T2))
 
     def __repr__(self):
         return (f"SOPDT(gain={self.gain:.6g}, time_constant={self.time_constant:.6g}, "
                 f"time_constant2={self.time_constant2:.6g}, delay={self.delay:.6g})")
+
+
+def sopdt_case(T1, T2):
+    """Which form of :func:`sopdt_unit_step` applies: 0 a double pole (T1 = T2 to 1e-9),
+    1 distinct poles, 2 first order (T2 = 0 to 1e-12 of T1). Arrays give arrays."""
+    return np.where(np.abs(T1 - T2) <= 1e-9 * T1, 0, np.where(T2 > 1e-12 * T1, 1, 2))
+
+
+def sopdt_unit_step(tau, T1, T2, case):
+    """Unit step response of 1 / ((1 + T1 s)(1 + T2 s)) at the times ``tau >= 0`` after
+    the delay, in the form `case` (:func:`sopdt_case`; one form for all the values).
+    T1, T2 broadcast against tau (a column of parameter rows gives one row each)."""
+    if case == 0:                                          # double pole: (1 + t/T) e^{-t/T}
+        return 1.0 - (1.0 + tau / T1) * np.exp(-tau / T1)
+    e2 = np.exp(-tau / T2) if case == 1 else (tau <= 0).astype(float)   # T2 = 0 included
+    return 1.0 - (T1 * np.exp(-tau / T1) - T2 * e2) / (T1 - T2)
 
 
 @dataclass(frozen=True, eq=False)

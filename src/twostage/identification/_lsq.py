@@ -16,7 +16,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .. import _validate as v
-from ..tuning import SOPDT
+from ..tuning import SOPDT, sopdt_case, sopdt_unit_step
 from ._fit import _step_record, tangent_fit
 from .model import FOPDT, REFERENCE_MODEL  # noqa: F401  (REFERENCE_MODEL: doctests)
 
@@ -94,23 +94,17 @@ def _fopdt_rows(P, s, du):
 def _sopdt_rows(P, s, du):
     """SOPDT step responses at s = t - t_p, one row per parameter row (y0, k, T1, r, L).
 
-    T2 = r T1 with 0 <= r <= 1 (no T1 <-> T2 swap). The operations of
-    :meth:`twostage.tuning.SOPDT.step_response`, in its order, without building (and
-    validating) an SOPDT per evaluation of the residual (speed; equality is tested).
+    T2 = r T1 with 0 <= r <= 1 (no T1 <-> T2 swap). The same unit step as
+    :meth:`twostage.tuning.SOPDT.step_response` (``tuning.sopdt_unit_step``), without
+    building (and validating) an SOPDT per evaluation of the residual (speed).
     """
     T1, T2 = P[:, 2], P[:, 3] * P[:, 2]
-    # SOPDT.step_response's cases: 0 double pole, 1 distinct poles, 2 T2 = 0 (first order)
-    case = np.where(np.abs(T1 - T2) <= 1e-9 * T1, 0, np.where(T2 > 1e-12 * T1, 1, 2))
-    if np.any(case != case[0]):                         # mixed cases: row by row
+    case = sopdt_case(T1, T2)                           # SOPDT.step_response's forms
+    if np.any(case != case[0]):                         # mixed forms: row by row
         return np.concatenate([_sopdt_rows(P[i:i + 1], s, du) for i in range(len(P))])
     y0, k, T1, T2, L = P[:, 0, None], P[:, 1, None], T1[:, None], T2[:, None], P[:, 4, None]
     tau = np.maximum(s - L, 0.0)
-    if case[0] == 0:                                    # double pole: (1 + t/T) e^{-t/T}
-        z = 1.0 - (1.0 + tau / T1) * np.exp(-tau / T1)
-    else:
-        e2 = np.exp(-tau / T2) if case[0] == 1 else (tau <= 0).astype(float)
-        z = 1.0 - (T1 * np.exp(-tau / T1) - T2 * e2) / (T1 - T2)
-    return y0 + k * du * z
+    return y0 + k * du * sopdt_unit_step(tau, T1, T2, case[0])
 
 
 #: scipy's relative step of the "2-point" finite-difference Jacobian (float64).
