@@ -274,9 +274,10 @@ class Synthesis:
         return pd.DataFrame(recs).set_index("chapter")
 
     def details(self):
-        """Every two-stage candidate (the collapsed table): gain, verdict, evaluations.
+        """Every two-stage candidate (the collapsed table): gain, verdict, its own flips.
 
-        Each row is against its chapter's strongest rival (named in :meth:`table`).
+        Each row is against its chapter's strongest rival (named in :meth:`table`); every
+        candidate's evaluations per step are in :meth:`cost_table`.
         """
         recs = []
         for r in self.rows:
@@ -288,7 +289,6 @@ class Synthesis:
                 "better / worse of": f"{v.wins} / {v.losses} of {v.n}",
                 "verdict": r.shown_word,
                 "flips": _flips_count(r) if r.flipped_by is not None else "–",
-                "eval./step (rival)": _pair(r.cost, r.rival_cost, "evaluations"),
             })
         return pd.DataFrame(recs).set_index(["chapter", "two-stage design"])
 
@@ -505,15 +505,6 @@ def _iqr(v):
 def gain_text(v):
     """'median gain +12.3 %' (relative) or 'median gain +1.5' (in the index's units)."""
     return f"median gain {number_text(v, v.median)}"
-
-
-def _pair(cost, rival, attr):
-    a = None if cost is None else getattr(cost, attr)
-    b = None if rival is None else getattr(rival, attr)
-
-    def fmt(x):
-        return ("?" if x is None else f"{x:.3g}")
-    return f"{fmt(a)} ({fmt(b)})"
 
 
 def synthesize(studies, *, paper=None):
