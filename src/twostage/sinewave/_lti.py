@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import math
+
 import control
 import numpy as np
 
 from .. import _validate as v
-from ..simulate import LinearPlant
+from ..simulate import LinearPlant, signal
 
-__all__ = ["siso", "frequency_response_of", "experiment_plant", "float_plant"]
+__all__ = ["siso", "frequency_response_of", "experiment_plant", "float_plant", "float_signals"]
 
 
 def siso(G):
@@ -63,3 +65,15 @@ def float_plant(sys, dt):
         return dot(C, x)
 
     return lin.x0.tolist(), step, output
+
+
+def float_signals(t_final, dt, reference, disturbance, noise_std, seed):
+    """The time grid, r, d and the measurement noise of a one-output run, as
+    :func:`twostage.simulate.simulate_loop` makes them (the same draws): (t, r, d, noise),
+    with r, d, noise as lists of floats (noise None without noise)."""
+    t = np.arange(int(math.floor(t_final / dt + 1e-9)) + 1) * dt   # as simulate_loop
+    r, d = signal(reference, t), signal(disturbance, t)
+    noise = None
+    if noise_std > 0:
+        noise = np.random.default_rng(seed).normal(0.0, noise_std, (t.size, 1))[:, 0].tolist()
+    return t, r, d, noise

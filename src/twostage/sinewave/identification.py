@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as v
-from ..simulate import LoopResult, signal, simulate_loop
-from ._lti import experiment_plant, float_plant
+from ..simulate import LoopResult, simulate_loop
+from ._lti import experiment_plant, float_plant, float_signals
 
 __all__ = ["SineFit", "fit_sine", "SineExperiment", "sine_experiment"]
 
@@ -238,12 +238,8 @@ def _open_loop(sys, controller, t_final, *, dt, reference, disturbance, disturba
     """
     x, step, output = float_plant(sys, dt)
     x = np.asarray(x0, dtype=float).tolist()
-    t = np.arange(int(math.floor(t_final / dt + 1e-9)) + 1) * dt   # as simulate_loop
+    t, r, d, noise = float_signals(t_final, dt, reference, disturbance, noise_std, seed)
     n = t.size
-    r, d = signal(reference, t), signal(disturbance, t)
-    noise = None
-    if noise_std > 0:
-        noise = np.random.default_rng(seed).normal(0.0, noise_std, (n, 1))[:, 0].tolist()
     X, Y, YM = np.empty((len(x), n)), np.empty(n), np.empty(n)
     on_plant = disturbance_channel == "plant"
     for k, (rk, dk) in enumerate(zip(r.tolist(), d.tolist(), strict=True)):

@@ -17,8 +17,8 @@ import pandas as pd
 from .. import _validate as v
 from ..metrics import settling_time
 from ..pid import DiscretePID, PIDParameters
-from ..simulate import LoopResult, signal, simulate_loop
-from ._lti import float_plant, siso
+from ..simulate import LoopResult, simulate_loop
+from ._lti import float_plant, float_signals, siso
 from .design import Dispersion, RobustPID, dispersion, pid_from_point, robust_pid
 from .identification import sine_experiment
 from .motor import LOADS, load_level, motor_model, operating_input
@@ -155,12 +155,8 @@ def _pid_loop(plant, pid, t_final, *, dt, reference, disturbance, disturbance_ch
             and pid.u_limits == u_limits and np.ndim(pid.u0) == 0):
         return None
     x, step, output = float_plant(plant, dt)
-    t = np.arange(int(math.floor(t_final / dt + 1e-9)) + 1) * dt   # as simulate_loop
+    t, r, d, noise = float_signals(t_final, dt, reference, disturbance, noise_std, seed)
     n = t.size
-    r, d = signal(reference, t), signal(disturbance, t)
-    noise = None
-    if noise_std > 0:
-        noise = np.random.default_rng(seed).normal(0.0, noise_std, (n, 1))[:, 0].tolist()
     p, h, N, b = pid.parameters, pid.dt, pid.N, pid.b
     K, Ti, Td = p.K, p.Ti, p.Td
     on_error = pid.derivative_on == "error"
